@@ -1,0 +1,14 @@
+//! Backend-neutral data of mesogeo.
+//!
+//! Everything here is a plain struct of SI values, per unit thickness (1 m out of plane), in
+//! the frame of `../shared/DESIGN.md`: x horizontal with 0 at the box centre, z vertical
+//! upward (height above the floor). Forces are compression positive. Backends produce a
+//! [`Snapshot`]; stresses and statistics consume it and never see a physics engine's types.
+
+mod contact;
+mod disk;
+mod snapshot;
+
+pub use contact::{Boundary, Contact, Partner};
+pub use disk::Disk;
+pub use snapshot::{Domain, Snapshot, SnapshotMeta};

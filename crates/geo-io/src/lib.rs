@@ -1,0 +1,32 @@
+//! The Parquet files of mesogeo, with the columns of `../shared/DESIGN.md`.
+//!
+//! Plain Parquet (no extension types, no pandas metadata needed): pandas, pyarrow and polars
+//! read it as is. Every file carries an `experiment` column so parts concatenate. Files are
+//! written to a hidden temporary name and renamed when complete, so a reader never sees a
+//! torn file under a final name; in a run folder `summary.parquet` is renamed last and its
+//! presence marks a complete experiment.
+
+mod frames;
+mod write;
+
+pub use frames::{Summary, contacts_frame, particles_frame, stress_frame, summary_frame};
+pub use write::{ExperimentFiles, read_parquet, write_experiment, write_parquet_atomic};
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum IoError {
+    #[error("{path}: {source}")]
+    File {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: not a readable Parquet file: {message}")]
+    Parquet { path: String, message: String },
+    #[error("building table {table}: {message}")]
+    Frame {
+        table: &'static str,
+        message: String,
+    },
+}

@@ -1,0 +1,94 @@
+//! Atomic Parquet writing and checked reading.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use crate::IoError;
+
+fn file_err(path: &Path) -> impl FnOnce(std::io::Error) -> IoError + '_ {
+    move |source| IoError::File {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+fn tmp_name(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Writes `df` to a temporary file beside `path`; returns that temporary path.
+fn write_tmp(df: &mut DataFrame, path: &Path) -> Result<PathBuf, IoError> {
+    let tmp = tmp_name(path);
+    let file = File::create(&tmp).map_err(file_err(&tmp))?;
+    let res = ParquetWriter::new(file)
+        .with_statistics(StatisticsOptions::default())
+        .finish(df);
+    if let Err(e) = res {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(IoError::Parquet {
+            path: tmp.display().to_string(),
+            message: e.to_string(),
+        });
+    }
+    let f = File::open(&tmp).map_err(file_err(&tmp))?;
+    f.sync_all().map_err(file_err(&tmp))?;
+    Ok(tmp)
+}
+
+/// Writes `df` to `path` through a temporary name and a rename.
+pub fn write_parquet_atomic(df: &mut DataFrame, path: &Path) -> Result<(), IoError> {
+    let tmp = write_tmp(df, path)?;
+    std::fs::rename(&tmp, path).map_err(file_err(path))
+}
+
+/// The files of one experiment in a run folder.
+#[derive(Debug, Clone)]
+pub struct ExperimentFiles {
+    pub files: Vec<PathBuf>,
+}
+
+/// Writes the tables of one experiment into `dir` (created if needed) as `NAME.parquet`.
+/// All are written to temporary names first; `summary` (the last table given) is renamed
+/// last, so a folder with a summary holds a complete experiment.
+pub fn write_experiment(
+    dir: &Path,
+    tables: &mut [(&str, DataFrame)],
+) -> Result<ExperimentFiles, IoError> {
+    std::fs::create_dir_all(dir).map_err(file_err(dir))?;
+    let mut staged = Vec::new();
+    for (name, df) in tables.iter_mut() {
+        let path = dir.join(format!("{name}.parquet"));
+        match write_tmp(df, &path) {
+            Ok(tmp) => staged.push((tmp, path)),
+            Err(e) => {
+                for (tmp, _) in &staged {
+                    let _ = std::fs::remove_file(tmp);
+                }
+                return Err(e);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    for (tmp, path) in staged {
+        std::fs::rename(&tmp, &path).map_err(file_err(&path))?;
+        files.push(path);
+    }
+    Ok(ExperimentFiles { files })
+}
+
+/// Reads a Parquet file, naming it in the error when it is missing or corrupt.
+pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
+    let file = File::open(path).map_err(file_err(path))?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| IoError::Parquet {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+}

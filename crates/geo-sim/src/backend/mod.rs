@@ -1,0 +1,44 @@
+//! The one interface every physics backend implements.
+//!
+//! A backend owns its engine state and turns it into backend-neutral [`Snapshot`]s; the scenes
+//! (pour, later footing) drive it through this trait only, so stresses and statistics never
+//! see an engine's types and cannot tell backends apart except by `Snapshot::meta.backend`.
+
+pub mod rapier;
+
+use geo_core::{Disk, Snapshot};
+
+use crate::config::{BackendKind, SceneConfig};
+use crate::error::SimError;
+use crate::generate::DiskInit;
+
+/// What a scene needs from a physics engine.
+pub trait Backend: Send {
+    /// The `backend` column: `rapier` or `dem`.
+    fn name(&self) -> &'static str;
+    /// Time step, s.
+    fn dt(&self) -> f64;
+    /// Advances `n` steps.
+    fn step(&mut self, n: u64);
+    /// Steps taken so far and simulated time, s.
+    fn steps(&self) -> u64;
+    fn sim_time(&self) -> f64;
+    /// The disks' current state (cheap: no contacts).
+    fn disks(&self) -> Vec<Disk>;
+    /// The full state: disks and every force-carrying contact, per the sign rule of
+    /// `geo_core::Contact`.
+    fn snapshot(&self) -> Snapshot;
+    /// The numerical settings in force, for the summary and the docs (name, value).
+    fn settings(&self) -> Vec<(&'static str, f64)>;
+}
+
+/// Builds the configured backend around an initial cloud.
+pub fn build(
+    cfg: &SceneConfig,
+    cloud: &[DiskInit],
+    seed: u64,
+) -> Result<Box<dyn Backend>, SimError> {
+    match cfg.backend.kind {
+        BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::new(cfg, cloud, seed)?)),
+    }
+}

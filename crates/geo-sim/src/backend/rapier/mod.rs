@@ -1,0 +1,451 @@
+//! The rapier2d backend (f64 flavour): the fast, approximate end of the speed/accuracy trade.
+//!
+//! Only what the pour needs is modelled: no sleeping (sleeping bodies keep frozen impulses,
+//! RAPIER.md), no CCD, rotations locked when the grains are frictionless (nothing can spin
+//! them), floor and walls as fixed boxes rising ten diameters above the initial cloud.
+//!
+//! **Contact forces** (read from rapier 0.36's solver, `contact_with_coulomb_friction.rs`):
+//! the solver pushes body 1 along `dir1 = -n` (n = manifold normal, collider 1 -> 2) with the
+//! accumulated normal impulse `lambda >= 0`, and along the tangent `t_s = perp(dir1) =
+//! (n_z, -n_x)` with the tangent impulse `tau`; both are totals over the step's substeps,
+//! so the force on body 1 is `(-lambda n + tau t_s) / dt` and body 2 feels the opposite.
+//! Each contact is then re-expressed from its disk `i` with the geometric normal of the two
+//! disks (or the wall), which is what a disk contact's normal is, and with the point and
+//! overlap computed from the current positions, not the possibly recycled solver data.
+//! The sign of `tau` is tested by a disk pushed sideways on a frictional floor.
+
+pub mod tuning;
+
+use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot, SnapshotMeta};
+use rapier2d_f64::prelude::*;
+
+use self::tuning::RapierTuning;
+use super::Backend;
+use crate::config::SceneConfig;
+use crate::error::SimError;
+use crate::generate::DiskInit;
+
+/// Codes stored in a collider's `user_data`: disk id, or a boundary code offset to be
+/// non-negative.
+const BOUNDARY_OFFSET: u128 = 1 << 64;
+
+fn partner_of(user_data: u128) -> Partner {
+    if user_data >= BOUNDARY_OFFSET {
+        let code = -((user_data - BOUNDARY_OFFSET) as i64);
+        Partner::from_code(code).unwrap_or(Partner::Boundary(Boundary::Floor))
+    } else {
+        Partner::Disk(user_data as u32)
+    }
+}
+
+fn boundary_data(b: Boundary) -> u128 {
+    BOUNDARY_OFFSET + (-b.code()) as u128
+}
+
+pub struct RapierBackend {
+    world: PhysicsWorld,
+    handles: Vec<RigidBodyHandle>,
+    radii: Vec<f64>,
+    domain: Domain,
+    gravity: f64,
+    tuning: RapierTuning,
+    steps: u64,
+    seed: u64,
+}
+
+impl RapierBackend {
+    pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
+        let tuning = RapierTuning::from_scene(cfg);
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, -cfg.gravity.g);
+        let ip = &mut world.integration_parameters;
+        ip.dt = tuning.dt;
+        ip.num_solver_iterations = tuning.iterations as usize;
+        let soft = SpringCoefficients::new(tuning.natural_frequency, tuning.damping_ratio);
+        ip.contact_softness = soft;
+        ip.static_contact_softness = soft;
+        // The grain scale: keeps the prediction distance (and so the pair count) at grain
+        // size (RAPIER.md: 0.6-0.8 s per step with length_unit = 1).
+        ip.length_unit = cfg.particles.diameter;
+        // ...but length_unit also scales the velocity cap: allow any free-fall speed.
+        ip.normalized_max_linear_velocity = Real::MAX;
+        // The position correction is the Hookean spring itself: a velocity cap (3 length
+        // units/s by default, 0.03 m/s here) would turn every overlap deeper than
+        // cap / erp_inv_dt (~17 um at the fast preset) into a slow creep, and impacts leave
+        // overlaps of 0.1-0.2 D behind (measured on a 300-disk pile).
+        ip.normalized_max_corrective_velocity = Real::MAX;
+
+        let p = &cfg.particles;
+        let mu = p.friction_coefficient();
+        let half = 0.5 * cfg.domain.width;
+        let mu_floor = cfg.domain.floor_friction_angle.map_or(mu, |phi| phi.tan());
+        let mu_wall = cfg.domain.wall_friction_angle.tan();
+        // Floor and walls are thick fixed boxes, not half-spaces: a half-space has an infinite
+        // bounding box, so every disk would be a broad-phase pair of all three boundaries
+        // (15 000 extra narrow-phase pairs per step for 5000 disks). The walls rise above the
+        // top of the initial cloud by ten diameters: the box is always tall enough.
+        let d = p.diameter;
+        let top = cloud.iter().map(|c| c.z + c.radius).fold(0.0, f64::max) + 10.0 * d;
+        let thick = 5.0 * d;
+        let walls = [
+            (
+                Boundary::Floor,
+                Vector::new(half + thick, thick),
+                Vector::new(0.0, -thick),
+                mu_floor,
+            ),
+            (
+                Boundary::LeftWall,
+                Vector::new(thick, 0.5 * top + thick),
+                Vector::new(-half - thick, 0.5 * top - thick),
+                mu_wall,
+            ),
+            (
+                Boundary::RightWall,
+                Vector::new(thick, 0.5 * top + thick),
+                Vector::new(half + thick, 0.5 * top - thick),
+                mu_wall,
+            ),
+        ];
+        for (b, half_extents, at, mu_b) in walls {
+            let body = RigidBodyBuilder::fixed().translation(at);
+            // rapier averages friction coefficients by default; the boundary's own coefficient
+            // must win, so its rule picks it: Min when smoother than the disks, else Max.
+            let rule = if mu_b <= mu {
+                CoefficientCombineRule::Min
+            } else {
+                CoefficientCombineRule::Max
+            };
+            let col = ColliderBuilder::cuboid(half_extents.x, half_extents.y)
+                .friction(mu_b)
+                .friction_combine_rule(rule)
+                .restitution(p.restitution)
+                .user_data(boundary_data(b));
+            world.insert(body, col);
+        }
+        let frictionless = mu == 0.0;
+        let mut handles = Vec::with_capacity(cloud.len());
+        let mut radii = Vec::with_capacity(cloud.len());
+        for (id, d) in cloud.iter().enumerate() {
+            let mut body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(d.x, d.z))
+                .can_sleep(false);
+            if frictionless {
+                body = body.lock_rotations();
+            }
+            let col = ColliderBuilder::ball(d.radius)
+                .density(p.density)
+                .friction(mu)
+                .restitution(p.restitution)
+                .user_data(id as u128);
+            let (h, _) = world.insert(body, col);
+            handles.push(h);
+            radii.push(d.radius);
+        }
+        Ok(Self {
+            world,
+            handles,
+            radii,
+            domain: Domain {
+                width: cfg.domain.width,
+            },
+            gravity: cfg.gravity.g,
+            tuning,
+            steps: 0,
+            seed,
+        })
+    }
+
+    pub fn tuning(&self) -> &RapierTuning {
+        &self.tuning
+    }
+
+    fn disk(&self, id: usize) -> Disk {
+        let rb = &self.world.bodies[self.handles[id]];
+        let t = rb.translation();
+        let v = rb.linvel();
+        Disk {
+            id: id as u32,
+            x: t.x,
+            z: t.y,
+            radius: self.radii[id],
+            mass: rb.mass(),
+            vx: v.x,
+            vz: v.y,
+            omega: rb.angvel(),
+        }
+    }
+
+    /// Every force-carrying or touching contact, one per pair.
+    fn contacts(&self, disks: &[Disk]) -> Vec<Contact> {
+        let inv_dt = 1.0 / self.tuning.dt;
+        let mut out = Vec::new();
+        for pair in self.world.contact_pairs() {
+            let (Some(c1), Some(c2)) = (
+                self.world.colliders.get(pair.collider1),
+                self.world.colliders.get(pair.collider2),
+            ) else {
+                continue;
+            };
+            let (p1, p2) = (partner_of(c1.user_data), partner_of(c2.user_data));
+            // Total force on collider 1 over the pair's solver contacts, N/m.
+            let mut f1 = [0.0f64; 2];
+            let mut active = false;
+            for m in pair.solver_manifolds() {
+                let n = m.data.normal;
+                for sc in &m.data.solver_contacts {
+                    let k = (sc.contact_id[0] & !NEW_CONTACT_BIT) as usize;
+                    let Some(pt) = m.points.get(k) else { continue };
+                    let lambda = pt.data.impulse;
+                    let tau = pt.data.tangent_impulse.x;
+                    if lambda != 0.0 || tau != 0.0 {
+                        active = true;
+                    }
+                    // dir1 = -n, t_s = perp(dir1) = (n.y, -n.x).
+                    f1[0] += (-lambda * n.x + tau * n.y) * inv_dt;
+                    f1[1] += (-lambda * n.y - tau * n.x) * inv_dt;
+                }
+            }
+            // Orient from the disk i (the lower id of two disks).
+            let neg = [-f1[0], -f1[1]];
+            let (i, j, f_on_i) = match (p1, p2) {
+                (Partner::Disk(a), Partner::Disk(b)) if a < b => (a, p2, f1),
+                (Partner::Disk(_), Partner::Disk(b)) => (b, p1, neg),
+                (Partner::Disk(a), Partner::Boundary(_)) => (a, p2, f1),
+                (Partner::Boundary(_), Partner::Disk(b)) => (b, p1, neg),
+                (Partner::Boundary(_), Partner::Boundary(_)) => continue,
+            };
+            let Some(c) = geometric_contact(&self.domain, disks, i, j, f_on_i) else {
+                continue;
+            };
+            if active || c.overlap > 0.0 {
+                out.push(c);
+            }
+        }
+        out.sort_by_key(|c| (c.i, c.j.code()));
+        out
+    }
+}
+
+/// The contact of disk `i` with `j` from the current positions, carrying the force `f_on_i`.
+fn geometric_contact(
+    domain: &Domain,
+    disks: &[Disk],
+    i: u32,
+    j: Partner,
+    f_on_i: [f64; 2],
+) -> Option<Contact> {
+    let a = disks.get(i as usize)?;
+    let (nx, nz, overlap, px, pz) = match j {
+        Partner::Disk(jd) => {
+            let b = disks.get(jd as usize)?;
+            let (dx, dz) = (b.x - a.x, b.z - a.z);
+            let dist = dx.hypot(dz);
+            if dist <= 0.0 {
+                return None;
+            }
+            let (nx, nz) = (dx / dist, dz / dist);
+            let overlap = a.radius + b.radius - dist;
+            // Midway through the overlap, on the line of centres.
+            let s = a.radius - 0.5 * overlap;
+            (nx, nz, overlap, a.x + s * nx, a.z + s * nz)
+        }
+        Partner::Boundary(b) => {
+            let (nx, nz, gap) = match b {
+                Boundary::Floor => (0.0, -1.0, a.z),
+                Boundary::LeftWall => (-1.0, 0.0, a.x - domain.left()),
+                Boundary::RightWall => (1.0, 0.0, domain.right() - a.x),
+                Boundary::Footing => return None,
+            };
+            let overlap = a.radius - gap;
+            // On the wall surface.
+            (nx, nz, overlap, a.x + gap * nx, a.z + gap * nz)
+        }
+    };
+    let (tx, tz) = (-nz, nx);
+    Some(Contact {
+        i,
+        j,
+        px,
+        pz,
+        nx,
+        nz,
+        fn_: -(f_on_i[0] * nx + f_on_i[1] * nz),
+        ft: f_on_i[0] * tx + f_on_i[1] * tz,
+        overlap,
+    })
+}
+
+impl Backend for RapierBackend {
+    fn name(&self) -> &'static str {
+        "rapier"
+    }
+
+    fn dt(&self) -> f64 {
+        self.tuning.dt
+    }
+
+    fn step(&mut self, n: u64) {
+        for _ in 0..n {
+            self.world.step();
+            self.steps += 1;
+        }
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn sim_time(&self) -> f64 {
+        self.steps as f64 * self.tuning.dt
+    }
+
+    fn disks(&self) -> Vec<Disk> {
+        (0..self.handles.len()).map(|i| self.disk(i)).collect()
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        let disks = self.disks();
+        let contacts = self.contacts(&disks);
+        Snapshot {
+            disks,
+            contacts,
+            domain: self.domain,
+            gravity: self.gravity,
+            meta: SnapshotMeta {
+                backend: self.name().into(),
+                seed: self.seed,
+                steps: self.steps,
+                sim_time: self.sim_time(),
+            },
+        }
+    }
+
+    fn settings(&self) -> Vec<(&'static str, f64)> {
+        let t = &self.tuning;
+        vec![
+            ("dt", t.dt),
+            ("iterations", t.iterations as f64),
+            ("natural_frequency", t.natural_frequency),
+            ("damping_ratio", t.damping_ratio),
+            ("kn_physical", t.kn_physical),
+            ("kn_used", t.kn_used),
+            ("stiffness_ratio", t.stiffness_ratio),
+            ("stiffness_number", t.stiffness_number),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::DiskInit;
+
+    fn one_disk_scene(extra: &[&str]) -> SceneConfig {
+        let text = "[particles]\ncount = 1\ndiameter = 0.01\ndensity = 2600\n\
+                    youngs_modulus = 1e10\nfriction_angle = 0.5235987755982988\n\
+                    [domain]\nwidth = 0.05\n";
+        let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        SceneConfig::from_toml_str(text, "t", &o).unwrap()
+    }
+
+    /// Pushes a disk resting on the floor sideways at its centre with F = 0.3 m g for 0.2 s
+    /// and returns (friction force on the disk along x, fn / m g, final vx, omega).
+    /// The box is wide enough (1 m) for the rolling disk (4 cm travelled) not to reach a wall.
+    fn push_on_floor(locked: bool) -> (f64, f64, f64, f64) {
+        let cfg = one_disk_scene(&["domain.width=1.0"]);
+        let cloud = [DiskInit {
+            x: 0.0,
+            z: 0.005,
+            radius: 0.005,
+        }];
+        let mut b = RapierBackend::new(&cfg, &cloud, 0).unwrap();
+        let h = b.handles[0];
+        b.world.bodies[h].lock_rotations(locked, true);
+        let w = b.world.bodies[h].mass() * 9.81;
+        let push = 0.3 * w;
+        for _ in 0..200 {
+            b.world.bodies[h].reset_forces(false);
+            b.world.bodies[h].add_force(Vector::new(push, 0.0), true);
+            b.step(1);
+        }
+        let s = b.snapshot();
+        let c = s
+            .contacts
+            .iter()
+            .find(|c| c.j == Partner::Boundary(Boundary::Floor))
+            .expect("floor contact");
+        // t = (-nz, nx) = (1, 0) for the floor normal (0, -1).
+        assert_eq!((c.nx, c.nz), (0.0, -1.0));
+        (
+            c.force_on_i()[0] / push,
+            c.fn_ / w,
+            s.disks[0].vx,
+            s.disks[0].omega,
+        )
+    }
+
+    /// Static friction must hold a disk that cannot roll (f = -F), and a free disk must roll
+    /// without slipping (f = -F/3 for a uniform disk: F - f = m a, f r = (m r^2 / 2) a / r).
+    /// Together they fix the sign and the scale of rapier's tangent impulse.
+    #[test]
+    fn friction_opposes_a_sideways_push() {
+        let (f, n, vx, _) = push_on_floor(true);
+        assert!((f + 1.0).abs() < 0.01, "held: friction / push = {f}");
+        assert!((n - 1.0).abs() < 1e-3, "fn / m g = {n}");
+        assert!(vx.abs() < 1e-4, "the held disk slides: {vx}");
+        let (f, n, vx, omega) = push_on_floor(false);
+        assert!(
+            (f + 1.0 / 3.0).abs() < 0.01,
+            "rolling: friction / push = {f}"
+        );
+        assert!((n - 1.0).abs() < 1e-3, "fn / m g = {n}");
+        // Rolls to the right: omega = -vx / r (counter-clockwise positive).
+        assert!(
+            vx > 0.0 && (omega * 0.005 + vx).abs() < 0.01 * vx,
+            "vx {vx} omega {omega}"
+        );
+    }
+
+    /// Two disks side by side on the floor, the left one pushed right: the pair contact
+    /// transmits the push with fn > 0, and the partner codes come out as expected.
+    #[test]
+    fn pair_contact_is_oriented_from_the_lower_id() {
+        let cfg = one_disk_scene(&["particles.count=2", "particles.friction_angle=0.0"]);
+        let cloud = [
+            DiskInit {
+                x: 0.0051,
+                z: 0.005,
+                radius: 0.005,
+            },
+            DiskInit {
+                x: -0.0051,
+                z: 0.005,
+                radius: 0.005,
+            },
+        ];
+        let mut b = RapierBackend::new(&cfg, &cloud, 0).unwrap();
+        let h = b.handles[1];
+        for _ in 0..300 {
+            b.world.bodies[h].reset_forces(false);
+            b.world.bodies[h].add_force(Vector::new(1.0, 0.0), true);
+            b.step(1);
+        }
+        let s = b.snapshot();
+        let pair = s
+            .contacts
+            .iter()
+            .find(|c| c.j == Partner::Disk(1))
+            .expect("pair contact");
+        assert_eq!(pair.i, 0);
+        // n from disk 0 (right) towards disk 1 (left).
+        assert!(pair.nx < -0.999);
+        assert!((pair.fn_ - 1.0).abs() < 0.01, "fn {}", pair.fn_);
+        let right = s
+            .contacts
+            .iter()
+            .find(|c| c.j == Partner::Boundary(Boundary::RightWall))
+            .expect("right wall contact");
+        assert!((right.fn_ - 1.0).abs() < 0.01, "wall fn {}", right.fn_);
+    }
+}

@@ -1,0 +1,675 @@
+//! Scene files: TOML, unknown keys refused, every value range-checked with its field named.
+//!
+//! Groups follow `../shared/DESIGN.md`: `[scene]`, `[particles]`, `[domain]`, `[gravity]`,
+//! `[pour]`, `[settle]`, `[[control_points]]`, `[backend]`. `--set dotted.key=value`
+//! overrides are applied to the parsed document before it is typed, so an override is
+//! checked exactly like a value written in the file.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+
+/// A validated scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    #[serde(default)]
+    pub scene: SceneMeta,
+    pub particles: Particles,
+    pub domain: DomainConfig,
+    #[serde(default)]
+    pub gravity: Gravity,
+    #[serde(default)]
+    pub pour: Pour,
+    #[serde(default)]
+    pub settle: Settle,
+    #[serde(default)]
+    pub control_points: Vec<ControlPoint>,
+    #[serde(default)]
+    pub backend: BackendConfig,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneMeta {
+    /// A label carried into the outputs.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Base seed of the random pour; `mesogeo run --seed` overrides it.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_name() -> String {
+    "scene".into()
+}
+fn default_seed() -> u64 {
+    1
+}
+
+impl Default for SceneMeta {
+    fn default() -> Self {
+        Self {
+            name: default_name(),
+            seed: default_seed(),
+        }
+    }
+}
+
+/// The grains (Table 1 of paper.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particles {
+    /// Number of disks N.
+    pub count: u32,
+    /// Mean diameter D, m.
+    pub diameter: f64,
+    /// Relative dispersion dD/D: diameters uniform in [D (1 - d), D (1 + d)].
+    #[serde(default)]
+    pub dispersion: f64,
+    /// Solid density rho_s, kg/m^3 (2D mass = area x density per unit thickness).
+    pub density: f64,
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Interparticle friction angle phi, rad (Coulomb coefficient mu = tan phi).
+    #[serde(default)]
+    pub friction_angle: f64,
+    /// Normal coefficient of restitution of a binary collision, 0..1.
+    #[serde(default = "default_restitution")]
+    pub restitution: f64,
+}
+
+fn default_restitution() -> f64 {
+    0.5
+}
+
+impl Particles {
+    /// Coulomb friction coefficient mu = tan(phi).
+    pub fn friction_coefficient(&self) -> f64 {
+        self.friction_angle.tan()
+    }
+    pub fn min_radius(&self) -> f64 {
+        0.5 * self.diameter * (1.0 - self.dispersion)
+    }
+    pub fn max_radius(&self) -> f64 {
+        0.5 * self.diameter * (1.0 + self.dispersion)
+    }
+    /// Mass per unit thickness of a disk of mean diameter, kg/m.
+    pub fn mean_mass(&self) -> f64 {
+        self.density * std::f64::consts::PI * 0.25 * self.diameter * self.diameter
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainConfig {
+    /// Inner width L of the box, m.
+    pub width: f64,
+    /// Friction angle of the side walls, rad. Default 0: smooth walls, so that no weight
+    /// hangs on them (Janssen) and sigma_zz = gamma z holds across the box (eq. 3).
+    #[serde(default)]
+    pub wall_friction_angle: f64,
+    /// Friction angle of the floor, rad. Default: the particles' friction angle.
+    #[serde(default)]
+    pub floor_friction_angle: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gravity {
+    /// Gravitational acceleration g, m/s^2, acting downwards.
+    #[serde(default = "default_g")]
+    pub g: f64,
+}
+
+fn default_g() -> f64 {
+    9.81
+}
+
+impl Default for Gravity {
+    fn default() -> Self {
+        Self { g: default_g() }
+    }
+}
+
+/// The loose random cloud the disks are poured from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pour {
+    /// Solid area fraction of the initial cloud (LAMMPS peer: 0.42). Lower is looser and taller.
+    #[serde(default = "default_area_fraction")]
+    pub area_fraction: f64,
+}
+
+fn default_area_fraction() -> f64 {
+    0.42
+}
+
+impl Default for Pour {
+    fn default() -> Self {
+        Self {
+            area_fraction: default_area_fraction(),
+        }
+    }
+}
+
+/// The YADE-like rest criterion: both ratios below their limits at a check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settle {
+    /// Limit of the unbalanced force ratio (mean resultant over mean contact force).
+    #[serde(default = "default_unbalanced")]
+    pub unbalanced_force_ratio: f64,
+    /// Limit of the mean kinetic energy per disk over m g D (dimensionless; 1e-5 is an rms
+    /// speed of about 1.4e-3 m/s for 1 cm grains).
+    #[serde(default = "default_kinetic")]
+    pub kinetic_energy_ratio: f64,
+    /// Limit of the net force ratio: |sum over disks of (contact forces + weight)| / total
+    /// weight. The unbalanced ratio is a mean of per-disk magnitudes and, in a pile 50 disks
+    /// tall, lets the whole pile accelerate at 10 % of g while it breathes; this one does not.
+    #[serde(default = "default_net_force")]
+    pub net_force_ratio: f64,
+    /// Number of successive checks at which all limits must hold, so that the turning point
+    /// of an oscillation (momentarily at rest) is not taken for rest.
+    #[serde(default = "default_consecutive")]
+    pub consecutive_checks: u32,
+    /// Simulated-time cap, s: past it the run fails with "did not settle".
+    #[serde(default = "default_max_time")]
+    pub max_sim_time: f64,
+    /// Simulated time between two checks of the criterion, s.
+    #[serde(default = "default_check_interval")]
+    pub check_interval: f64,
+}
+
+fn default_unbalanced() -> f64 {
+    0.01
+}
+fn default_kinetic() -> f64 {
+    1e-5
+}
+fn default_net_force() -> f64 {
+    0.005
+}
+fn default_consecutive() -> u32 {
+    3
+}
+fn default_max_time() -> f64 {
+    10.0
+}
+fn default_check_interval() -> f64 {
+    0.02
+}
+
+impl Default for Settle {
+    fn default() -> Self {
+        Self {
+            unbalanced_force_ratio: default_unbalanced(),
+            kinetic_energy_ratio: default_kinetic(),
+            net_force_ratio: default_net_force(),
+            consecutive_checks: default_consecutive(),
+            max_sim_time: default_max_time(),
+            check_interval: default_check_interval(),
+        }
+    }
+}
+
+/// A named point where the extensive stress is sampled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlPoint {
+    pub name: String,
+    /// Horizontal position, m, from the box centre.
+    pub x: f64,
+    /// Depth below the measured free surface H, m.
+    pub depth: f64,
+    /// Control volume V^c, m^2 (paper: 2.5e-5 ~ D^2/4).
+    pub area: f64,
+}
+
+/// Which backend, and its numerical settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BackendConfig {
+    #[serde(default)]
+    pub kind: BackendKind,
+    #[serde(default)]
+    pub preset: Preset,
+    /// Time step, s (overrides the preset).
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Solver iterations (rapier substeps) per step (overrides the preset).
+    #[serde(default)]
+    pub iterations: Option<u32>,
+    /// Fraction of rapier's stable contact frequency used when the physical stiffness is
+    /// beyond it (overrides the preset); see `backend::rapier::tuning`.
+    #[serde(default)]
+    pub stability_fraction: Option<f64>,
+    /// Damping ratio of rapier's contact regularisation (overrides the preset).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+}
+
+impl Default for BackendConfig {
+    fn default() -> Self {
+        Self {
+            kind: BackendKind::Rapier,
+            preset: Preset::Fast,
+            dt: None,
+            iterations: None,
+            stability_fraction: None,
+            damping_ratio: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    #[default]
+    Rapier,
+}
+
+impl BackendKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Rapier => "rapier",
+        }
+    }
+}
+
+/// Named sets of numerical settings: the speed/accuracy trade.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    #[default]
+    Fast,
+    Balanced,
+    Accurate,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Fast => "fast",
+            Preset::Balanced => "balanced",
+            Preset::Accurate => "accurate",
+        }
+    }
+}
+
+impl SceneConfig {
+    /// Reads, overrides and validates a scene file.
+    pub fn load(path: &std::path::Path, overrides: &[String]) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string(), overrides)
+    }
+
+    /// Parses a scene from TOML text; `origin` names it in errors.
+    pub fn from_toml_str(
+        text: &str,
+        origin: &str,
+        overrides: &[String],
+    ) -> Result<Self, ConfigError> {
+        let parse_err = |e: &dyn std::fmt::Display| ConfigError::Parse {
+            path: origin.to_string(),
+            message: one_line(&e.to_string()),
+        };
+        let mut doc: toml::Table = text.parse().map_err(|e| parse_err(&e))?;
+        for arg in overrides {
+            apply_override(&mut doc, arg)?;
+        }
+        let cfg: SceneConfig = toml::Value::Table(doc)
+            .try_into()
+            .map_err(|e: toml::de::Error| parse_err(&e))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every value against its allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let p = &self.particles;
+        check_u("particles.count", p.count as f64, 1.0, 1e6, "1 to 1000000")?;
+        check("particles.diameter", p.diameter, 1e-6, 10.0, "1e-6 to 10 m")?;
+        check_half_open(
+            "particles.dispersion",
+            p.dispersion,
+            0.0,
+            1.0,
+            "0 <= dispersion < 1",
+        )?;
+        check(
+            "particles.density",
+            p.density,
+            1e-3,
+            1e6,
+            "1e-3 to 1e6 kg/m^3",
+        )?;
+        check(
+            "particles.youngs_modulus",
+            p.youngs_modulus,
+            1e3,
+            1e13,
+            "1e3 to 1e13 Pa",
+        )?;
+        check_half_open(
+            "particles.friction_angle",
+            p.friction_angle,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "0 <= friction_angle < pi/2 rad",
+        )?;
+        check("particles.restitution", p.restitution, 0.0, 1.0, "0 to 1")?;
+        check(
+            "domain.width",
+            self.domain.width,
+            1e-6,
+            1e4,
+            "1e-6 to 1e4 m",
+        )?;
+        if self.domain.width < 2.0 * p.max_radius() {
+            return Err(out_of_range(
+                "domain.width",
+                self.domain.width,
+                &format!(
+                    "at least one largest diameter ({:.4} m)",
+                    2.0 * p.max_radius()
+                ),
+            ));
+        }
+        check_half_open(
+            "domain.wall_friction_angle",
+            self.domain.wall_friction_angle,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "0 <= wall_friction_angle < pi/2 rad",
+        )?;
+        if let Some(f) = self.domain.floor_friction_angle {
+            check_half_open(
+                "domain.floor_friction_angle",
+                f,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                "0 <= floor_friction_angle < pi/2 rad",
+            )?;
+        }
+        check("gravity.g", self.gravity.g, 1e-3, 1e3, "1e-3 to 1e3 m/s^2")?;
+        check(
+            "pour.area_fraction",
+            self.pour.area_fraction,
+            1e-3,
+            0.6,
+            "1e-3 to 0.6",
+        )?;
+        let s = &self.settle;
+        check(
+            "settle.unbalanced_force_ratio",
+            s.unbalanced_force_ratio,
+            1e-6,
+            1.0,
+            "1e-6 to 1",
+        )?;
+        check(
+            "settle.kinetic_energy_ratio",
+            s.kinetic_energy_ratio,
+            1e-14,
+            1.0,
+            "1e-14 to 1",
+        )?;
+        check(
+            "settle.net_force_ratio",
+            s.net_force_ratio,
+            1e-9,
+            1.0,
+            "1e-9 to 1",
+        )?;
+        check_u(
+            "settle.consecutive_checks",
+            s.consecutive_checks as f64,
+            1.0,
+            1000.0,
+            "1 to 1000",
+        )?;
+        check(
+            "settle.max_sim_time",
+            s.max_sim_time,
+            1e-3,
+            1e4,
+            "1e-3 to 1e4 s",
+        )?;
+        check(
+            "settle.check_interval",
+            s.check_interval,
+            1e-5,
+            s.max_sim_time,
+            "1e-5 s to settle.max_sim_time",
+        )?;
+        let mut names = std::collections::HashSet::new();
+        for (k, cp) in self.control_points.iter().enumerate() {
+            let f = |name: &str| format!("control_points[{k}].{name}");
+            if cp.name.trim().is_empty() {
+                return Err(out_of_range(&f("name"), "\"\"", "a non-empty name"));
+            }
+            if !names.insert(cp.name.clone()) {
+                return Err(out_of_range(
+                    &f("name"),
+                    format!("{:?}", cp.name),
+                    "a name not used by another control point",
+                ));
+            }
+            let half = 0.5 * self.domain.width;
+            check(
+                &f("x"),
+                cp.x,
+                -half,
+                half,
+                &format!("inside the box, -{half} to {half} m"),
+            )?;
+            check(
+                &f("depth"),
+                cp.depth,
+                0.0,
+                1e4,
+                "0 to 1e4 m below the surface",
+            )?;
+            check(&f("area"), cp.area, 1e-12, 1e4, "1e-12 to 1e4 m^2")?;
+        }
+        let b = &self.backend;
+        if let Some(dt) = b.dt {
+            check("backend.dt", dt, 1e-9, 0.1, "1e-9 to 0.1 s")?;
+        }
+        if let Some(it) = b.iterations {
+            check_u("backend.iterations", it as f64, 1.0, 100.0, "1 to 100")?;
+        }
+        if let Some(f) = b.stability_fraction {
+            check("backend.stability_fraction", f, 1e-3, 1.0, "1e-3 to 1")?;
+        }
+        if let Some(z) = b.damping_ratio {
+            check("backend.damping_ratio", z, 0.0, 100.0, "0 to 100")?;
+        }
+        Ok(())
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn out_of_range(field: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
+    ConfigError::OutOfRange {
+        field: field.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+fn check(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(out_of_range(field, v, allowed))
+    }
+}
+
+fn check_half_open(
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    allowed: &str,
+) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= lo && v < hi {
+        Ok(())
+    } else {
+        Err(out_of_range(field, v, allowed))
+    }
+}
+
+fn check_u(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), ConfigError> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(out_of_range(field, v, allowed))
+    }
+}
+
+/// Applies `dotted.key=value` to the document. The value is read as a TOML value
+/// (`500`, `1e-3`, `"rapier"`, `true`); a bare word that is not TOML is taken as a string.
+/// An array element is addressed by its index: `control_points.0.depth=0.1`.
+pub fn apply_override(doc: &mut toml::Table, arg: &str) -> Result<(), ConfigError> {
+    let err = |message: String| ConfigError::Override {
+        arg: arg.to_string(),
+        message,
+    };
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected dotted.key=value".into()))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    if key.is_empty() {
+        return Err(err("empty key".into()));
+    }
+    let value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut cur: &mut toml::Value = {
+        // Work on a Value so that tables and arrays are navigated alike.
+        let first = parts[0];
+        if parts.len() == 1 {
+            doc.insert(first.to_string(), value);
+            return Ok(());
+        }
+        doc.entry(first.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+    };
+    for (depth, part) in parts.iter().enumerate().skip(1) {
+        let last = depth == parts.len() - 1;
+        cur = match cur {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(part.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(a) => {
+                let idx: usize = part.parse().map_err(|_| {
+                    err(format!(
+                        "{} is an array: expected an index, got {part}",
+                        parts[..depth].join(".")
+                    ))
+                })?;
+                let len = a.len();
+                let slot = a.get_mut(idx).ok_or_else(|| {
+                    err(format!(
+                        "index {idx} out of range: {} has {len} entries",
+                        parts[..depth].join(".")
+                    ))
+                })?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => {
+                return Err(err(format!(
+                    "{} is a value, not a table",
+                    parts[..depth].join(".")
+                )));
+            }
+        };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = r#"
+        [particles]
+        count = 10
+        diameter = 0.01
+        density = 2600
+        youngs_modulus = 1e10
+        [domain]
+        width = 0.1
+    "#;
+
+    #[test]
+    fn minimal_scene_gets_defaults() {
+        let c = SceneConfig::from_toml_str(MIN, "t", &[]).unwrap();
+        assert_eq!(c.gravity.g, 9.81);
+        assert_eq!(c.settle.unbalanced_force_ratio, 0.01);
+        assert_eq!(c.backend.kind, BackendKind::Rapier);
+    }
+
+    #[test]
+    fn override_sets_nested_and_indexed_values() {
+        let text = format!(
+            "{MIN}\n[[control_points]]\nname = \"C\"\nx = 0.0\ndepth = 0.02\narea = 2.5e-5\n"
+        );
+        let c = SceneConfig::from_toml_str(
+            &text,
+            "t",
+            &[
+                "particles.count=20".into(),
+                "control_points.0.depth=0.03".into(),
+                "backend.preset=accurate".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(c.particles.count, 20);
+        assert_eq!(c.control_points[0].depth, 0.03);
+        assert_eq!(c.backend.preset, Preset::Accurate);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let e = SceneConfig::from_toml_str(MIN, "t", &["particles.dispersion=1.0".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("particles.dispersion") && e.contains("< 1"),
+            "{e}"
+        );
+        let e = SceneConfig::from_toml_str(MIN, "t", &["particles.colour=3".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour"), "{e}");
+        let e = SceneConfig::from_toml_str(MIN, "t", &["backend.kind=lammps".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lammps") && e.contains("rapier"), "{e}");
+        let e = SceneConfig::from_toml_str(MIN, "t", &["nokey".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("dotted.key=value"), "{e}");
+    }
+}

@@ -1,0 +1,49 @@
+use thiserror::Error;
+
+/// A scene file or an override that cannot be used, naming the field and what is allowed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ConfigError {
+    #[error("cannot read scene file {path}: {message}")]
+    Io { path: String, message: String },
+    #[error("scene file {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("--set {arg}: {message}")]
+    Override { arg: String, message: String },
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        field: String,
+        value: String,
+        allowed: String,
+    },
+}
+
+/// Why a simulation stopped without a usable packing.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(
+        "did not settle: after {sim_time:.3} s simulated ({steps} steps) the unbalanced force \
+         ratio is {unbalanced:.3e} (limit {unbalanced_limit:.3e}), the kinetic energy ratio \
+         {kinetic:.3e} (limit {kinetic_limit:.3e}) and the net force ratio {net:.3e} (limit \
+         {net_limit:.3e}); raise settle.max_sim_time or loosen the criteria"
+    )]
+    DidNotSettle {
+        sim_time: f64,
+        steps: u64,
+        unbalanced: f64,
+        unbalanced_limit: f64,
+        kinetic: f64,
+        kinetic_limit: f64,
+        net: f64,
+        net_limit: f64,
+    },
+    #[error("numerical blow-up: {what} at step {step} (t = {sim_time:.4} s); lower the time step")]
+    Unstable {
+        what: String,
+        step: u64,
+        sim_time: f64,
+    },
+    #[error("disk generation: {0}")]
+    Generation(String),
+}

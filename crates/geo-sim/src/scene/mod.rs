@@ -1,0 +1,3 @@
+//! Scenes: what is simulated, independent of the backend that simulates it.
+
+pub mod pour;

@@ -1,0 +1,85 @@
+//! Packing height, porosity and force balance of a settled snapshot.
+//!
+//! **Free-surface height H.** The box is cut into columns one mean diameter wide; in each
+//! column the highest disk top (z + r over the disks whose centre lies in it) is the local
+//! surface, and H is the mean over the columns. It is the height a surveyor would measure on
+//! the grain tops; porosity is n = 1 - (solid area) / (L H). The paper's H, from the
+//! regression of sigma_zz on depth, is computed by the stress fields (issue "geo-stress").
+
+use geo_core::Snapshot;
+
+/// Bulk measures of one packing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackingMeasures {
+    /// Free-surface height H, m.
+    pub height: f64,
+    /// Porosity n = 1 - solid area / (L H).
+    pub porosity: f64,
+    /// Vertical floor reaction over the total weight.
+    pub floor_reaction_over_weight: f64,
+    /// Mean and largest overlap over the mean diameter, over force-carrying contacts.
+    pub mean_overlap_over_d: f64,
+    pub max_overlap_over_d: f64,
+    /// Mean number of force-carrying contacts per disk (walls included).
+    pub coordination: f64,
+}
+
+/// Measures `s`; `diameter` is the mean diameter D, m, used as the column width.
+pub fn measure_packing(s: &Snapshot, diameter: f64) -> PackingMeasures {
+    let width = s.domain.width;
+    let cols = ((width / diameter).floor() as usize).max(1);
+    let mut tops = vec![f64::NAN; cols];
+    for d in &s.disks {
+        let k = (((d.x - s.domain.left()) / width * cols as f64).floor() as isize)
+            .clamp(0, cols as isize - 1) as usize;
+        let top = d.z + d.radius;
+        if tops[k].is_nan() || top > tops[k] {
+            tops[k] = top;
+        }
+    }
+    let filled: Vec<f64> = tops.into_iter().filter(|t| !t.is_nan()).collect();
+    let height = if filled.is_empty() {
+        0.0
+    } else {
+        filled.iter().sum::<f64>() / filled.len() as f64
+    };
+    let solid: f64 = s.disks.iter().map(|d| d.area()).sum();
+    let porosity = if height > 0.0 {
+        1.0 - solid / (width * height)
+    } else {
+        f64::NAN
+    };
+    let loaded: Vec<_> = s.contacts.iter().filter(|c| c.fn_ > 0.0).collect();
+    let (mean_ov, max_ov) = if loaded.is_empty() {
+        (0.0, 0.0)
+    } else {
+        let ov: Vec<f64> = loaded.iter().map(|c| c.overlap.max(0.0)).collect();
+        (
+            ov.iter().sum::<f64>() / ov.len() as f64,
+            ov.iter().cloned().fold(0.0, f64::max),
+        )
+    };
+    let ends: usize = loaded
+        .iter()
+        .map(|c| {
+            if matches!(c.j, geo_core::Partner::Disk(_)) {
+                2
+            } else {
+                1
+            }
+        })
+        .sum();
+    let weight = s.weight();
+    PackingMeasures {
+        height,
+        porosity,
+        floor_reaction_over_weight: if weight > 0.0 {
+            s.floor_reaction() / weight
+        } else {
+            f64::NAN
+        },
+        mean_overlap_over_d: mean_ov / diameter,
+        max_overlap_over_d: max_ov / diameter,
+        coordination: ends as f64 / s.disks.len().max(1) as f64,
+    }
+}

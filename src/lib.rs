@@ -1,0 +1,15 @@
+//! mesogeo: mesoscale geotechnics with DEM ensembles.
+//!
+//! A thin facade over the workspace crates, in the order data flows:
+//! [`geo_sim`] (scene config -> backend -> settled `Snapshot`) -> [`geo_stress`]
+//! (extensive stresses, packing measures) -> [`geo_io`] (Parquet) -> [`geo_stats`].
+
+pub use geo_core;
+pub use geo_io;
+pub use geo_sim;
+pub use geo_stats;
+pub use geo_stress;
+
+mod experiment;
+
+pub use experiment::{Experiment, ExperimentError, run_experiment, write_experiment};
