@@ -3,9 +3,13 @@
 use std::path::Path;
 
 use geo_io::Summary;
+use geo_sim::config::CellsKind;
 use geo_sim::scene::pour::{PourOutcome, pour};
 use geo_sim::{Progress, SceneConfig, SimError};
-use geo_stress::{ExtensiveStress, PackingMeasures, measure_packing, particle_stresses};
+use geo_stress::{
+    CellKind, ControlPointSpec, Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample,
+    Slab, Tessellation, depth_profile, gravity_regression, measure_packing, particle_stresses,
+};
 use thiserror::Error;
 
 #[derive(Debug, Error)]
@@ -14,6 +18,8 @@ pub enum ExperimentError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Io(#[from] geo_io::IoError),
+    #[error(transparent)]
+    Control(#[from] geo_stress::ControlError),
 }
 
 /// A settled experiment and everything measured on it.
@@ -23,6 +29,12 @@ pub struct Experiment {
     pub outcome: PourOutcome,
     pub packing: PackingMeasures,
     pub stresses: Vec<ExtensiveStress>,
+    /// Per disk: depth below the local surface (m) and cell area (m^2).
+    pub depth: Vec<f64>,
+    pub cell_area: Vec<f64>,
+    pub samples: Vec<Sample>,
+    pub profile: Vec<Slab>,
+    pub gravity_fit: Option<GravityFit>,
     pub summary: Summary,
 }
 
@@ -43,8 +55,60 @@ pub fn run_experiment(
 ) -> Result<Experiment, ExperimentError> {
     let outcome = pour(cfg, seed, observer)?;
     let s = &outcome.snapshot;
-    let packing = measure_packing(s, cfg.particles.diameter);
+    let d = cfg.particles.diameter;
+    let packing = measure_packing(s, d);
     let stresses = particle_stresses(s);
+    let envelope = Envelope::of(s, d);
+    let kind = match cfg.stress.cells {
+        CellsKind::Voronoi => CellKind::Voronoi,
+        CellsKind::Radical => CellKind::Radical,
+    };
+    let tess = Tessellation::new(s, kind, &envelope);
+    let depth: Vec<f64> = s
+        .disks
+        .iter()
+        .map(|p| envelope.height_at(p.x) - p.z)
+        .collect();
+    let cell_area: Vec<f64> = tess.cells.iter().map(|c| c.area).collect();
+    let specs: Vec<ControlPointSpec> = cfg
+        .control_points
+        .iter()
+        .map(|c| ControlPointSpec {
+            name: c.name.clone(),
+            x: c.x,
+            depth: c.depth,
+            area: c.area,
+        })
+        .collect();
+    let ids: Vec<u32> = s.disks.iter().map(|p| p.id).collect();
+    let samples = geo_stress::sample(&specs, &tess, &stresses, &envelope, &ids)?;
+    let h = envelope.mean_height();
+    let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * s.domain.width);
+    let profile = depth_profile(
+        &tess,
+        &stresses,
+        s.domain.left(),
+        s.domain.right(),
+        h,
+        cfg.stress.slab_diameters * d,
+        margin,
+    );
+    let rm = cfg.stress.regression_margin_diameters * d;
+    let inner: Vec<Slab> = profile
+        .iter()
+        .copied()
+        .filter(|sl| sl.z_lo >= rm && sl.z_hi <= h - rm)
+        .collect();
+    let gravity_fit = gravity_regression(&inner, cfg.particles.density, cfg.gravity.g);
+    let k0 = if inner.is_empty() {
+        f64::NAN
+    } else {
+        inner.iter().map(|sl| sl.k0).sum::<f64>() / inner.len() as f64
+    };
+    let (imb, norm) = stresses.iter().fold((0.0, 0.0), |(a, b), t| {
+        (a + (t.sxz - t.szx).abs(), b + t.sxx.abs() + t.szz.abs())
+    });
+    let gf = |f: fn(&GravityFit) -> f64| gravity_fit.as_ref().map_or(f64::NAN, f);
     let summary = Summary {
         experiment: index,
         seed,
@@ -66,17 +130,32 @@ pub fn run_experiment(
         dt: setting(&outcome, "dt"),
         kn_used: setting(&outcome, "kn_used"),
         kn_physical: setting(&outcome, "kn_physical"),
+        gamma: gf(|g| g.gamma),
+        gamma_se: gf(|g| g.gamma_se),
+        height_fit: gf(|g| g.height),
+        height_fit_se: gf(|g| g.height_se),
+        porosity_fit: gf(|g| g.porosity),
+        porosity_fit_se: gf(|g| g.porosity_se),
+        k0,
+        moment_imbalance: if norm > 0.0 { imb / norm } else { 0.0 },
+        cell_area_ratio: tess.total_area() / (s.domain.width * h),
     };
     Ok(Experiment {
         index,
         outcome,
         packing,
         stresses,
+        depth,
+        cell_area,
+        samples,
+        profile,
+        gravity_fit,
         summary,
     })
 }
 
-/// Writes `particles`, `contacts`, `stress` and (last) `summary` Parquet files into `dir`.
+/// Writes `particles`, `contacts`, `stress`, `samples`, `profile` and (last) `summary`
+/// Parquet files into `dir`.
 pub fn write_experiment(dir: &Path, e: &Experiment) -> Result<(), ExperimentError> {
     let s = &e.outcome.snapshot;
     let mut tables = vec![
@@ -84,8 +163,10 @@ pub fn write_experiment(dir: &Path, e: &Experiment) -> Result<(), ExperimentErro
         ("contacts", geo_io::contacts_frame(e.index, s)?),
         (
             "stress",
-            geo_io::stress_frame(e.index, s, &e.stresses, e.packing.height)?,
+            geo_io::stress_frame(e.index, s, &e.stresses, &e.depth, &e.cell_area)?,
         ),
+        ("samples", geo_io::samples_frame(e.index, &e.samples)?),
+        ("profile", geo_io::profile_frame(e.index, &e.profile)?),
         (
             "summary",
             geo_io::summary_frame(std::slice::from_ref(&e.summary))?,

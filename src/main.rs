@@ -1,13 +1,14 @@
 //! The `mesogeo` command line: a thin layer over the workspace libraries.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use mesogeo::geo_sim::{Progress, SceneConfig};
+use mesogeo::geo_sim::SceneConfig;
+
+mod progress;
+use progress::Reporter;
 
 #[derive(Parser)]
 #[command(
@@ -66,59 +67,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// Reports progress on stderr: a bar on a terminal, a log line every few seconds otherwise.
-struct Reporter {
-    bar: Option<indicatif::ProgressBar>,
-    last_log: Instant,
-}
-
-impl Reporter {
-    fn new(max_sim_time: f64) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let b = indicatif::ProgressBar::new((max_sim_time * 1000.0).ceil() as u64);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} t={msg} [{bar:30}] {elapsed_precise}, at most {eta} left",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            b
-        });
-        Self {
-            bar,
-            last_log: Instant::now(),
-        }
-    }
-
-    fn progress(&mut self, p: &Progress) {
-        let msg = format!(
-            "{:.3}s unbalanced={:.2e} ke={:.2e} net={:.2e}",
-            p.sim_time, p.unbalanced_force_ratio, p.kinetic_energy_ratio, p.net_force_ratio
-        );
-        match &self.bar {
-            Some(b) => {
-                b.set_position((p.sim_time * 1000.0) as u64);
-                b.set_message(msg);
-            }
-            None => {
-                if self.last_log.elapsed() >= Duration::from_secs(2) {
-                    self.last_log = Instant::now();
-                    eprintln!(
-                        "mesogeo: step {} t={msg} wall={:.1}s (cap {:.1}s simulated)",
-                        p.steps, p.wall_time, p.max_sim_time
-                    );
-                }
-            }
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
-}
-
 fn run(a: RunArgs) -> Result<()> {
     let mut sets = Vec::new();
     if let Some(b) = &a.backend {
@@ -130,7 +78,7 @@ fn run(a: RunArgs) -> Result<()> {
     sets.extend(a.sets.iter().cloned());
     let cfg = SceneConfig::load(&a.scene, &sets)?;
     let seed = a.seed.unwrap_or(cfg.scene.seed);
-    let mut rep = Reporter::new(cfg.settle.max_sim_time);
+    let mut rep = Reporter::new(&cfg.settle);
     let res = mesogeo::run_experiment(&cfg, 0, seed, &mut |p| rep.progress(p));
     rep.finish();
     let e = res.with_context(|| format!("experiment with seed {seed}"))?;
@@ -138,29 +86,10 @@ fn run(a: RunArgs) -> Result<()> {
         .with_context(|| format!("writing {}", a.out.display()))?;
     let s = &e.summary;
     if a.json {
-        let v = serde_json::json!({
-            "out": a.out.display().to_string(),
-            "experiment": s.experiment,
-            "seed": s.seed,
-            "scene": s.scene,
-            "backend": s.backend,
-            "preset": s.preset,
-            "particles": s.particles,
-            "height": s.height,
-            "porosity": s.porosity,
-            "steps": s.steps,
-            "sim_time": s.sim_time,
-            "wall_time": s.wall_time,
-            "floor_reaction_over_weight": s.floor_reaction_over_weight,
-            "unbalanced_force_ratio": s.unbalanced_force_ratio,
-            "kinetic_energy_ratio": s.kinetic_energy_ratio,
-            "mean_overlap_over_d": s.mean_overlap_over_d,
-            "max_overlap_over_d": s.max_overlap_over_d,
-            "coordination": s.coordination,
-            "dt": s.dt,
-            "kn_used": s.kn_used,
-            "kn_physical": s.kn_physical,
-        });
+        let mut v = serde_json::to_value(s).context("summary as JSON")?;
+        if let Some(o) = v.as_object_mut() {
+            o.insert("out".into(), a.out.display().to_string().into());
+        }
         println!("{v}");
     } else {
         println!(

@@ -21,6 +21,11 @@ friction_angle = 0.5235987755982988
 width = 0.08
 [settle]
 max_sim_time = 8.0
+[[control_points]]
+name = "C"
+x = 0.0
+depth = 0.02
+area = 2.5e-5
 "#;
 
 fn mesogeo(args: &[&str]) -> std::process::Output {
@@ -158,6 +163,35 @@ fn run_writes_parquet_that_polars_reads_back() {
     assert!((h - v["height"].as_f64().unwrap()).abs() < 1e-15);
     let st = read("stress.parquet");
     assert_eq!(st.height(), 40);
+    for col in [
+        "id",
+        "x",
+        "z",
+        "depth",
+        "cell_area",
+        "sxx",
+        "szz",
+        "sxz",
+        "szx",
+    ] {
+        assert!(st.column(col).is_ok(), "stress lacks {col}");
+    }
+    let sm = read("samples.parquet");
+    assert_eq!(sm.height(), 1, "the scene's one control point");
+    for col in [
+        "point",
+        "x",
+        "depth",
+        "id",
+        "cell_area",
+        "control_area",
+        "sxx",
+        "szz",
+        "sxz",
+    ] {
+        assert!(sm.column(col).is_ok(), "samples lacks {col}");
+    }
+    assert!(read("profile.parquet").column("k0").is_ok());
     // No temporary files left behind.
     for e in std::fs::read_dir(&out).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();

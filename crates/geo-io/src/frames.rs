@@ -1,7 +1,7 @@
 //! Snapshot and summaries -> polars DataFrames.
 
 use geo_core::Snapshot;
-use geo_stress::ExtensiveStress;
+use geo_stress::{ExtensiveStress, Sample, Slab};
 use polars::prelude::*;
 
 use crate::IoError;
@@ -64,13 +64,14 @@ pub fn contacts_frame(experiment: u64, s: &Snapshot) -> Result<DataFrame, IoErro
     )
 }
 
-/// `stress.parquet`: experiment, id, x, z, depth, sxx, szz, sxz, szx (extensive, J/m).
-/// `cell_area` joins when the Voronoi cells exist (issue "geo-stress").
+/// `stress.parquet`: experiment, id, x, z, depth (below the local surface, m), cell_area
+/// (m^2), sxx, szz, sxz, szx (extensive, J/m).
 pub fn stress_frame(
     experiment: u64,
     s: &Snapshot,
     stresses: &[ExtensiveStress],
-    height: f64,
+    depth: &[f64],
+    cell_area: &[f64],
 ) -> Result<DataFrame, IoError> {
     let d = &s.disks;
     let g = |h: fn(&ExtensiveStress) -> f64| stresses.iter().map(h).collect::<Vec<f64>>();
@@ -82,10 +83,8 @@ pub fn stress_frame(
             col("id", d.iter().map(|d| d.id).collect::<Vec<u32>>()),
             col("x", d.iter().map(|d| d.x).collect::<Vec<f64>>()),
             col("z", d.iter().map(|d| d.z).collect::<Vec<f64>>()),
-            col(
-                "depth",
-                d.iter().map(|d| height - d.z).collect::<Vec<f64>>(),
-            ),
+            col("depth", depth.to_vec()),
+            col("cell_area", cell_area.to_vec()),
             col("sxx", g(|s| s.sxx)),
             col("szz", g(|s| s.szz)),
             col("sxz", g(|s| s.sxz)),
@@ -94,8 +93,61 @@ pub fn stress_frame(
     )
 }
 
-/// One row of `summary.parquet`.
-#[derive(Debug, Clone, PartialEq)]
+/// `samples.parquet`: experiment, point, x, depth, z, id (particle sampled), cell_area,
+/// control_area (m^2), distance (point to particle centre, m), sxx, szz, sxz, szx (J/m).
+pub fn samples_frame(experiment: u64, samples: &[Sample]) -> Result<DataFrame, IoError> {
+    let f = |g: fn(&Sample) -> f64| samples.iter().map(g).collect::<Vec<f64>>();
+    frame(
+        "samples",
+        samples.len(),
+        vec![
+            col("experiment", vec![experiment; samples.len()]),
+            col(
+                "point",
+                samples
+                    .iter()
+                    .map(|s| s.point.as_str())
+                    .collect::<Vec<&str>>(),
+            ),
+            col("x", f(|s| s.x)),
+            col("depth", f(|s| s.depth)),
+            col("z", f(|s| s.z)),
+            col("id", samples.iter().map(|s| s.id).collect::<Vec<u32>>()),
+            col("cell_area", f(|s| s.cell_area)),
+            col("control_area", f(|s| s.control_area)),
+            col("distance", f(|s| s.distance)),
+            col("sxx", f(|s| s.stress.sxx)),
+            col("szz", f(|s| s.stress.szz)),
+            col("sxz", f(|s| s.stress.sxz)),
+            col("szx", f(|s| s.stress.szx)),
+        ],
+    )
+}
+
+/// `profile.parquet`: experiment, z_lo, z_hi (m), depth (below H, m), area (m^2 covered),
+/// sxx, szz, sxz, szx (mean stress, Pa), k0 = sxx / szz.
+pub fn profile_frame(experiment: u64, slabs: &[Slab]) -> Result<DataFrame, IoError> {
+    let f = |g: fn(&Slab) -> f64| slabs.iter().map(g).collect::<Vec<f64>>();
+    frame(
+        "profile",
+        slabs.len(),
+        vec![
+            col("experiment", vec![experiment; slabs.len()]),
+            col("z_lo", f(|s| s.z_lo)),
+            col("z_hi", f(|s| s.z_hi)),
+            col("depth", f(|s| s.depth)),
+            col("area", f(|s| s.stress.area)),
+            col("sxx", f(|s| s.stress.sxx)),
+            col("szz", f(|s| s.stress.szz)),
+            col("sxz", f(|s| s.stress.sxz)),
+            col("szx", f(|s| s.stress.szx)),
+            col("k0", f(|s| s.k0)),
+        ],
+    )
+}
+
+/// One row of `summary.parquet` (also the `--json` object of `mesogeo run`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Summary {
     pub experiment: u64,
     pub seed: u64,
@@ -120,6 +172,20 @@ pub struct Summary {
     pub dt: f64,
     pub kn_used: f64,
     pub kn_physical: f64,
+    /// Gravity regression (sigma_zz = gamma (H - z)): gamma (N/m^3), H (m), n, with standard
+    /// errors; NaN when too few slabs.
+    pub gamma: f64,
+    pub gamma_se: f64,
+    pub height_fit: f64,
+    pub height_fit_se: f64,
+    pub porosity_fit: f64,
+    pub porosity_fit_se: f64,
+    /// Mean K0 over the slabs of the regression.
+    pub k0: f64,
+    /// Sum of |S_xz - S_zx| over the sum of |S_xx| + |S_zz| (moment imbalance).
+    pub moment_imbalance: f64,
+    /// Sum of cell areas over L H.
+    pub cell_area_ratio: f64,
 }
 
 /// `summary.parquet`, one row per experiment.
@@ -157,6 +223,15 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
             col("dt", f(|r| r.dt)),
             col("kn_used", f(|r| r.kn_used)),
             col("kn_physical", f(|r| r.kn_physical)),
+            col("gamma", f(|r| r.gamma)),
+            col("gamma_se", f(|r| r.gamma_se)),
+            col("height_fit", f(|r| r.height_fit)),
+            col("height_fit_se", f(|r| r.height_fit_se)),
+            col("porosity_fit", f(|r| r.porosity_fit)),
+            col("porosity_fit_se", f(|r| r.porosity_fit_se)),
+            col("k0", f(|r| r.k0)),
+            col("moment_imbalance", f(|r| r.moment_imbalance)),
+            col("cell_area_ratio", f(|r| r.cell_area_ratio)),
         ],
     )
 }

@@ -9,7 +9,10 @@
 mod frames;
 mod write;
 
-pub use frames::{Summary, contacts_frame, particles_frame, stress_frame, summary_frame};
+pub use frames::{
+    Summary, contacts_frame, particles_frame, profile_frame, samples_frame, stress_frame,
+    summary_frame,
+};
 pub use write::{ExperimentFiles, read_parquet, write_experiment, write_parquet_atomic};
 
 use thiserror::Error;

@@ -26,7 +26,54 @@ pub struct SceneConfig {
     #[serde(default)]
     pub control_points: Vec<ControlPoint>,
     #[serde(default)]
+    pub stress: StressConfig,
+    #[serde(default)]
     pub backend: BackendConfig,
+}
+
+/// How stresses are homogenised (an extension of `../shared/DESIGN.md`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StressConfig {
+    /// Cells: `voronoi` (the study's) or `radical` (power diagram, for polydisperse disks).
+    #[serde(default)]
+    pub cells: CellsKind,
+    /// Thickness of the slabs of the depth profile, in mean diameters.
+    #[serde(default = "default_slab")]
+    pub slab_diameters: f64,
+    /// Slabs stop this many mean diameters short of each wall (at most L/4).
+    #[serde(default = "default_margin")]
+    pub wall_margin_diameters: f64,
+    /// The gravity regression uses slabs at least this many mean diameters above the floor
+    /// and below the surface (layering at the floor, roughness at the top).
+    #[serde(default = "default_margin")]
+    pub regression_margin_diameters: f64,
+}
+
+fn default_slab() -> f64 {
+    2.0
+}
+fn default_margin() -> f64 {
+    2.0
+}
+
+impl Default for StressConfig {
+    fn default() -> Self {
+        Self {
+            cells: CellsKind::Voronoi,
+            slab_diameters: default_slab(),
+            wall_margin_diameters: default_margin(),
+            regression_margin_diameters: default_margin(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CellsKind {
+    #[default]
+    Voronoi,
+    Radical,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -476,6 +523,28 @@ impl SceneConfig {
             )?;
             check(&f("area"), cp.area, 1e-12, 1e4, "1e-12 to 1e4 m^2")?;
         }
+        let st = &self.stress;
+        check(
+            "stress.slab_diameters",
+            st.slab_diameters,
+            0.1,
+            1e4,
+            "0.1 to 1e4",
+        )?;
+        check(
+            "stress.wall_margin_diameters",
+            st.wall_margin_diameters,
+            0.0,
+            1e4,
+            "0 to 1e4 (at most a quarter of the box width is used)",
+        )?;
+        check(
+            "stress.regression_margin_diameters",
+            st.regression_margin_diameters,
+            0.0,
+            1e4,
+            "0 to 1e4",
+        )?;
         let b = &self.backend;
         if let Some(dt) = b.dt {
             check("backend.dt", dt, 1e-9, 0.1, "1e-9 to 0.1 s")?;

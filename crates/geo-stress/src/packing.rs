@@ -1,10 +1,9 @@
 //! Packing height, porosity and force balance of a settled snapshot.
 //!
-//! **Free-surface height H.** The box is cut into columns one mean diameter wide; in each
-//! column the highest disk top (z + r over the disks whose centre lies in it) is the local
-//! surface, and H is the mean over the columns. It is the height a surveyor would measure on
-//! the grain tops; porosity is n = 1 - (solid area) / (L H). The paper's H, from the
-//! regression of sigma_zz on depth, is computed by the stress fields (issue "geo-stress").
+//! **Free-surface height H** is the mean height of the surface envelope (`surface`): the
+//! polyline through the highest disk top of each column one mean diameter wide. Porosity is
+//! n = 1 - (solid area) / (L H). The paper's H, from the regression of sigma_zz on depth, is
+//! `fields::gravity_regression`.
 
 use geo_core::Snapshot;
 
@@ -27,22 +26,7 @@ pub struct PackingMeasures {
 /// Measures `s`; `diameter` is the mean diameter D, m, used as the column width.
 pub fn measure_packing(s: &Snapshot, diameter: f64) -> PackingMeasures {
     let width = s.domain.width;
-    let cols = ((width / diameter).floor() as usize).max(1);
-    let mut tops = vec![f64::NAN; cols];
-    for d in &s.disks {
-        let k = (((d.x - s.domain.left()) / width * cols as f64).floor() as isize)
-            .clamp(0, cols as isize - 1) as usize;
-        let top = d.z + d.radius;
-        if tops[k].is_nan() || top > tops[k] {
-            tops[k] = top;
-        }
-    }
-    let filled: Vec<f64> = tops.into_iter().filter(|t| !t.is_nan()).collect();
-    let height = if filled.is_empty() {
-        0.0
-    } else {
-        filled.iter().sum::<f64>() / filled.len() as f64
-    };
+    let height = crate::surface::Envelope::of(s, diameter).mean_height();
     let solid: f64 = s.disks.iter().map(|d| d.area()).sum();
     let porosity = if height > 0.0 {
         1.0 - solid / (width * height)

@@ -1,0 +1,122 @@
+//! Progress on stderr: a bar on a terminal, a log line every few seconds otherwise.
+
+use std::collections::VecDeque;
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+use mesogeo::geo_sim::Progress;
+use mesogeo::geo_sim::config::Settle;
+
+/// Estimates the wall time left before the rest criterion holds.
+///
+/// Settling is roughly exponential, so the log of the worst criterion over its limit falls
+/// about linearly in time: a least-squares line through the last checks, extrapolated to
+/// zero, gives the time left; the simulated-time cap bounds it.
+struct Eta {
+    history: VecDeque<(f64, f64)>,
+}
+
+impl Eta {
+    const WINDOW: usize = 10;
+
+    fn new() -> Self {
+        Self {
+            history: VecDeque::with_capacity(Self::WINDOW),
+        }
+    }
+
+    fn update(&mut self, p: &Progress, limits: &Settle) -> Option<f64> {
+        let worst = (p.unbalanced_force_ratio / limits.unbalanced_force_ratio)
+            .max(p.kinetic_energy_ratio / limits.kinetic_energy_ratio)
+            .max(p.net_force_ratio / limits.net_force_ratio);
+        let cap_left = if p.sim_time > 0.0 {
+            (limits.max_sim_time - p.sim_time).max(0.0) * p.wall_time / p.sim_time
+        } else {
+            f64::INFINITY
+        };
+        if !worst.is_finite() || worst <= 0.0 {
+            self.history.clear();
+            return cap_left.is_finite().then_some(cap_left);
+        }
+        if self.history.len() == Self::WINDOW {
+            self.history.pop_front();
+        }
+        self.history.push_back((p.wall_time, worst.ln()));
+        let n = self.history.len() as f64;
+        if n < 3.0 {
+            return cap_left.is_finite().then_some(cap_left);
+        }
+        let (mt, my) = self
+            .history
+            .iter()
+            .fold((0.0, 0.0), |a, (t, y)| (a.0 + t / n, a.1 + y / n));
+        let (sxy, sxx) = self.history.iter().fold((0.0, 0.0), |a, (t, y)| {
+            (a.0 + (t - mt) * (y - my), a.1 + (t - mt) * (t - mt))
+        });
+        let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+        let est = if slope < 0.0 && worst > 1.0 {
+            worst.ln() / -slope
+        } else if worst <= 1.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        let left = est.min(cap_left);
+        left.is_finite().then_some(left)
+    }
+}
+
+pub struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    last_log: Instant,
+    eta: Eta,
+    limits: Settle,
+}
+
+impl Reporter {
+    pub fn new(limits: &Settle) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new((limits.max_sim_time * 1000.0).ceil() as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} [{bar:25}] {elapsed_precise} {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b
+        });
+        Self {
+            bar,
+            last_log: Instant::now(),
+            eta: Eta::new(),
+            limits: limits.clone(),
+        }
+    }
+
+    pub fn progress(&mut self, p: &Progress) {
+        let left = self.eta.update(p, &self.limits);
+        let left = left.map_or("?".to_string(), |s| format!("~{s:.0}s"));
+        let msg = format!(
+            "t={:.3}s unbalanced={:.2e} ke={:.2e} net={:.2e} left {left}",
+            p.sim_time, p.unbalanced_force_ratio, p.kinetic_energy_ratio, p.net_force_ratio
+        );
+        match &self.bar {
+            Some(b) => {
+                b.set_position((p.sim_time * 1000.0) as u64);
+                b.set_message(msg);
+            }
+            None => {
+                if self.last_log.elapsed() >= Duration::from_secs(2) {
+                    self.last_log = Instant::now();
+                    eprintln!("mesogeo: step {} {msg} wall={:.1}s", p.steps, p.wall_time);
+                }
+            }
+        }
+    }
+
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
