@@ -34,6 +34,8 @@ pub struct Cell {
     pub pieces: Vec<Polygon>,
     /// Total area, m^2.
     pub area: f64,
+    /// Bounding box [x0, z0, x1, z1], m: lets region queries skip cells far away.
+    pub bbox: [f64; 4],
 }
 
 impl Cell {
@@ -43,6 +45,13 @@ impl Cell {
 
     /// Area of the part inside the rectangle [x0, x1] x [z0, z1], m^2.
     pub fn area_in_rect(&self, x0: f64, z0: f64, x1: f64, z1: f64) -> f64 {
+        let b = self.bbox;
+        if b[0] >= x1 || b[2] <= x0 || b[1] >= z1 || b[3] <= z0 {
+            return 0.0;
+        }
+        if b[0] >= x0 && b[2] <= x1 && b[1] >= z0 && b[3] <= z1 {
+            return self.area;
+        }
         self.pieces
             .iter()
             .map(|q| q.clip_rect(x0, z0, x1, z1).area())
@@ -294,5 +303,21 @@ fn clip_below(poly: &Polygon, env: &Envelope) -> Cell {
         }
     }
     let area = pieces.iter().map(Polygon::area).sum();
-    Cell { pieces, area }
+    let bbox = pieces.iter().flat_map(|q| q.vertices.iter()).fold(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, v| {
+            [
+                b[0].min(v[0]),
+                b[1].min(v[1]),
+                b[2].max(v[0]),
+                b[3].max(v[1]),
+            ]
+        },
+    );
+    Cell { pieces, area, bbox }
 }
