@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use mesogeo::geo_sim::SceneConfig;
 
 mod progress;
+mod stats_cli;
 use progress::Reporter;
 
 #[derive(Parser)]
@@ -26,6 +27,13 @@ enum Verb {
     /// Pour and settle one experiment; write particles, contacts, stress and summary Parquet
     /// files into --out.
     Run(RunArgs),
+    /// Continuum stresses at a point: gravity, plus a strip load with --pressure; principal
+    /// stresses, shear ratio and rotation.
+    Theory(stats_cli::TheoryArgs),
+    /// Exact tails of the total load of N grains (sum of N exponentials).
+    Reliability(stats_cli::ReliabilityArgs),
+    /// Fit a distribution to a Parquet column and test the fit.
+    Fit(stats_cli::FitArgs),
 }
 
 #[derive(clap::Args)]
@@ -53,9 +61,31 @@ struct RunArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind::{DisplayHelp, DisplayVersion};
+            if matches!(e.kind(), DisplayHelp | DisplayVersion) {
+                e.exit();
+            }
+            // One line naming the argument; `--help` has the rest.
+            let text = e.render().to_string();
+            let head: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let first = head.join(" ");
+            let first = first.trim_start_matches("error: ");
+            eprintln!("mesogeo: error: {first} (see --help)");
+            return ExitCode::from(2);
+        }
+    };
     let res = match cli.verb {
         Verb::Run(a) => run(a),
+        Verb::Theory(a) => stats_cli::theory(a),
+        Verb::Reliability(a) => stats_cli::reliability(a),
+        Verb::Fit(a) => stats_cli::fit(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -214,3 +214,163 @@ fn shipped_example_scene_is_valid() {
     assert_eq!(cfg.control_points.len(), 1);
     assert_eq!(cfg.control_points[0].x, 0.0);
 }
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let o = mesogeo(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+#[test]
+fn theory_reliability_and_fit_verbs() {
+    let v = json_of(&[
+        "theory",
+        "--load-width",
+        "0.045",
+        "--pressure",
+        "44400",
+        "--gamma",
+        "21700",
+        "--k0",
+        "0.95",
+        "--x",
+        "-0.03",
+        "--depth",
+        "0.1",
+        "--json",
+    ]);
+    for k in [
+        "sxx",
+        "szz",
+        "sxz",
+        "s1",
+        "s3",
+        "shear_ratio",
+        "rotation_deg",
+    ] {
+        assert!(v[k].is_f64(), "theory lacks {k}: {v}");
+    }
+    // Left of the strip the major direction leans towards it (away from the vertical).
+    assert!(v["rotation_deg"].as_f64().unwrap().abs() > 1.0);
+    let g = json_of(&[
+        "theory", "--gamma", "20000", "--k0", "0.83", "--x", "0", "--depth", "0.29", "--json",
+    ]);
+    assert!((g["szz"].as_f64().unwrap() - 5800.0).abs() < 1e-9);
+    let r = json_of(&[
+        "reliability",
+        "--particles",
+        "100",
+        "--exceed",
+        "0.2",
+        "--json",
+    ]);
+    let p = r["probability"].as_f64().unwrap();
+    let q = json_of(&[
+        "reliability",
+        "--particles",
+        "100",
+        "--probability",
+        &p.to_string(),
+        "--json",
+    ]);
+    assert!((q["exceed"].as_f64().unwrap() - 0.2).abs() < 1e-9);
+    // fit on a Parquet file written here.
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("x.parquet");
+    let vals: Vec<f64> = (0..500)
+        .map(|i| -0.2 * (1.0 - (i as f64 + 0.5) / 500.0).ln())
+        .collect();
+    let mut df = DataFrame::new(500, vec![Column::from(Series::new("szz".into(), vals))]).unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut df)
+        .unwrap();
+    let p = path.display().to_string();
+    let f = json_of(&[
+        "fit",
+        &p,
+        "--column",
+        "szz",
+        "--dist",
+        "exponential",
+        "--json",
+    ]);
+    for k in [
+        "n",
+        "mean",
+        "mean_ci",
+        "params",
+        "ks_statistic",
+        "ks_pvalue",
+        "ks_pvalue_bootstrap",
+        "ad_statistic",
+    ] {
+        assert!(!f[k].is_null(), "fit lacks {k}: {f}");
+    }
+    assert_eq!(f["n"], 500);
+    // Bad input: one line, non-zero, the argument named.
+    for (args, needle) in [
+        (
+            vec!["fit", p.as_str(), "--column", "nope", "--dist", "normal"],
+            "nope",
+        ),
+        (
+            vec!["fit", p.as_str(), "--column", "szz", "--dist", "weibull"],
+            "weibull",
+        ),
+        (
+            vec![
+                "fit",
+                "/no/such.parquet",
+                "--column",
+                "szz",
+                "--dist",
+                "normal",
+            ],
+            "/no/such.parquet",
+        ),
+        (
+            vec!["reliability", "--particles", "0", "--exceed", "0.1"],
+            "particles",
+        ),
+        (
+            vec![
+                "theory", "--gamma", "-1", "--k0", "0.5", "--x", "0", "--depth", "0.1",
+            ],
+            "gamma",
+        ),
+        (
+            vec![
+                "theory",
+                "--gamma",
+                "1",
+                "--k0",
+                "0.5",
+                "--x",
+                "0",
+                "--depth",
+                "0.1",
+                "--pressure",
+                "5",
+            ],
+            "load-width",
+        ),
+    ] {
+        let o = mesogeo(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    // A truncated Parquet file is refused, naming it.
+    let bytes = std::fs::read(&path).unwrap();
+    let torn = tmp.path().join("torn.parquet");
+    std::fs::write(&torn, &bytes[..bytes.len() / 2]).unwrap();
+    let t = torn.display().to_string();
+    let o = mesogeo(&["fit", &t, "--column", "szz", "--dist", "normal"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("torn.parquet"));
+}

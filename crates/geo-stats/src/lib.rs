@@ -1,11 +1,18 @@
-//! Statistics of extensive stresses: continuum theory and distribution fits.
+//! Statistics of extensive stresses: continuum theory, distribution fits, reliability.
 //!
-//! Starts with what Case 1 needs first: the gravity solution (eqs. 3-5 of paper.md) and
-//! the exponential fit of a normal extensive stress (eq. 2) with its exact confidence
-//! interval and the Kolmogorov-Smirnov test. Fits work on plain slices so that they can be
-//! fed from polars columns (`ChunkedArray::into_no_null_iter`) or from anything else.
+//! - [`theory`]: gravity (eqs. 3-5), the strip load (eqs. 6-8, checked against the
+//!   integrated line load), superposition, principal stresses, shear ratio, rotation.
+//! - [`fit`]: exponential (eq. 2), normal and Laplace (shear), the K0 ratio distribution
+//!   (eq. 9); ML fits with KS (asymptotic and parametric bootstrap), Anderson-Darling,
+//!   chi-square, log-likelihood and AIC.
+//! - [`reliability`]: exact tails of the total load of N grains (Gamma sums).
+//! - [`tables`]: polars tables for plots (PDF, log-binned histogram, Q-Q).
+//!
+//! Fits work on plain slices so that they can be fed from polars columns or anything else.
 
 pub mod fit;
+pub mod reliability;
+pub mod tables;
 pub mod theory;
 
 use thiserror::Error;

@@ -1,0 +1,226 @@
+//! The statistics verbs: `theory`, `reliability`, `fit`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use mesogeo::geo_stats::fit::{Family, FitOptions, fit_report};
+use mesogeo::geo_stats::{reliability, theory};
+use polars::prelude::{BooleanChunked, DataFrame, DataType};
+use serde_json::json;
+
+#[derive(clap::Args)]
+pub struct TheoryArgs {
+    /// Width 2a of the strip load, m (needed with --pressure).
+    #[arg(long, allow_hyphen_values = true)]
+    load_width: Option<f64>,
+    /// Pressure p on the strip, Pa (without it: gravity only).
+    #[arg(long, allow_hyphen_values = true)]
+    pressure: Option<f64>,
+    /// Unit weight gamma, N/m^3.
+    #[arg(long, allow_hyphen_values = true)]
+    gamma: f64,
+    /// At-rest coefficient K0.
+    #[arg(long, allow_hyphen_values = true)]
+    k0: f64,
+    /// Horizontal position from the strip's centre, m.
+    #[arg(long, allow_hyphen_values = true)]
+    x: f64,
+    /// Depth below the surface, m.
+    #[arg(long, allow_hyphen_values = true)]
+    depth: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+fn need(name: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
+    if v.is_finite() && ok {
+        Ok(())
+    } else {
+        bail!("--{name} = {v} is out of range: allowed {allowed}")
+    }
+}
+
+pub fn theory(a: TheoryArgs) -> Result<()> {
+    need("gamma", a.gamma, a.gamma >= 0.0, ">= 0 N/m^3")?;
+    need("k0", a.k0, a.k0 >= 0.0, ">= 0")?;
+    need("depth", a.depth, a.depth >= 0.0, ">= 0 m")?;
+    need("x", a.x, true, "a finite position in m")?;
+    let s = match a.pressure {
+        None => theory::gravity(a.gamma, a.depth, a.k0),
+        Some(p) => {
+            need("pressure", p, p >= 0.0, ">= 0 Pa")?;
+            let Some(w) = a.load_width else {
+                bail!("--pressure needs --load-width (the strip width 2a, m)");
+            };
+            need("load-width", w, w > 0.0, "> 0 m")?;
+            theory::gravity_and_strip(a.gamma, a.k0, p, w, a.x, a.depth)
+        }
+    };
+    let pr = s.principal();
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "sxx": s.sxx, "szz": s.szz, "sxz": s.sxz,
+                "s1": pr.s1, "s3": pr.s3,
+                "shear_ratio": pr.shear_ratio, "rotation_deg": pr.rotation_deg,
+            })
+        );
+    } else {
+        println!(
+            "sxx = {:.6e} Pa, szz = {:.6e} Pa, sxz = {:.6e} Pa (z up, compression positive)\n\
+             s1 = {:.6e} Pa, s3 = {:.6e} Pa, shear ratio s = {:.4}, rotation = {:.2} deg",
+            s.sxx, s.szz, s.sxz, pr.s1, pr.s3, pr.shear_ratio, pr.rotation_deg
+        );
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct ReliabilityArgs {
+    /// Number of grains N touching the structure (N = B / D).
+    #[arg(long)]
+    particles: u64,
+    /// Relative excess e: prints the probability that the total exceeds (1 + e) x its mean.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "probability")]
+    exceed: Option<f64>,
+    /// Probability q: prints the excess e exceeded with probability q.
+    #[arg(long)]
+    probability: Option<f64>,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn reliability(a: ReliabilityArgs) -> Result<()> {
+    let n = a.particles;
+    match (a.exceed, a.probability) {
+        (Some(e), None) => {
+            let p = reliability::exceedance_probability(n, e)?;
+            if a.json {
+                println!("{}", json!({"particles": n, "exceed": e, "probability": p}));
+            } else {
+                println!("P(total > {:.4} x mean) = {p:.6e} for N = {n}", 1.0 + e);
+            }
+        }
+        (None, Some(q)) => {
+            let e = reliability::exceedance_factor(n, q)?;
+            if a.json {
+                println!("{}", json!({"particles": n, "probability": q, "exceed": e}));
+            } else {
+                println!(
+                    "exceeded with probability {q}: {:.6} x mean (e = {e:.6}) for N = {n}",
+                    1.0 + e
+                );
+            }
+        }
+        _ => bail!("give one of --exceed E or --probability Q"),
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct FitArgs {
+    /// A Parquet file (e.g. samples.parquet of a run).
+    file: PathBuf,
+    /// The column to fit, e.g. szz.
+    #[arg(long)]
+    column: String,
+    /// exponential | normal | laplace | k0ratio.
+    #[arg(long)]
+    dist: String,
+    /// Keep only the rows whose `point` column equals this name.
+    #[arg(long)]
+    point: Option<String>,
+    /// Parametric-bootstrap replicates for the p-values (0: none).
+    #[arg(long, default_value_t = 200)]
+    bootstrap: usize,
+    /// Seed of the bootstrap.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Confidence level of the mean's interval.
+    #[arg(long, default_value_t = 0.95)]
+    level: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+fn column_values(df: &DataFrame, name: &str, path: &str) -> Result<Vec<f64>> {
+    let c = df.column(name).map_err(|_| {
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        anyhow::anyhow!(
+            "{path} has no column {name:?} (columns: {})",
+            names.join(", ")
+        )
+    })?;
+    let c = c
+        .cast(&DataType::Float64)
+        .with_context(|| format!("column {name:?} is not numeric"))?;
+    let ca = c.f64().with_context(|| format!("column {name:?}"))?;
+    ca.iter()
+        .enumerate()
+        .map(|(k, v)| v.ok_or_else(|| anyhow::anyhow!("column {name:?} has a null at row {k}")))
+        .collect()
+}
+
+pub fn fit(a: FitArgs) -> Result<()> {
+    let Some(family) = Family::parse(&a.dist) else {
+        bail!(
+            "--dist {:?} is not a distribution: allowed exponential, normal, laplace, k0ratio",
+            a.dist
+        );
+    };
+    let path = a.file.display().to_string();
+    let mut df = mesogeo::geo_io::read_parquet(&a.file)?;
+    if let Some(point) = &a.point {
+        let pts = df
+            .column("point")
+            .with_context(|| format!("--point needs a `point` column in {path}"))?
+            .str()
+            .context("column `point` is not text")?
+            .clone();
+        let mask: BooleanChunked = pts.iter().map(|p| p == Some(point.as_str())).collect();
+        df = df.filter(&mask).context("filtering rows")?;
+        if df.height() == 0 {
+            bail!("{path}: no row with point = {point:?}");
+        }
+    }
+    let x = column_values(&df, &a.column, &path)?;
+    let r = fit_report(
+        family,
+        &x,
+        FitOptions {
+            level: a.level,
+            bootstrap: a.bootstrap,
+            seed: a.seed,
+        },
+    )
+    .with_context(|| format!("{path}, column {:?}", a.column))?;
+    let m = r.model;
+    let params = match family {
+        Family::Exponential => json!({"mean": m.a}),
+        Family::Normal => json!({"mean": m.a, "sd": m.b}),
+        Family::Laplace => json!({"location": m.a, "scale": m.b}),
+        Family::K0Ratio => json!({"c": m.a}),
+    };
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
+    let v = json!({
+        "file": path, "column": a.column, "dist": family.name(), "n": r.n,
+        "mean": finite(r.mean), "mean_ci": [finite(r.mean_ci.0), finite(r.mean_ci.1)],
+        "median": r.median, "params": params,
+        "log_likelihood": r.log_likelihood, "aic": r.aic,
+        "ks_statistic": r.ks_statistic, "ks_pvalue": r.ks_pvalue,
+        "ks_pvalue_bootstrap": finite(r.ks_pvalue_bootstrap),
+        "ad_statistic": finite(r.ad_statistic), "ad_pvalue_bootstrap": finite(r.ad_pvalue_bootstrap),
+        "chi2_statistic": r.chi2_statistic, "chi2_dof": r.chi2_dof, "chi2_pvalue": r.chi2_pvalue,
+    });
+    if a.json {
+        println!("{v}");
+    } else {
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    }
+    Ok(())
+}
