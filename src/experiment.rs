@@ -156,8 +156,22 @@ pub fn run_experiment(
 
 /// Writes `particles`, `contacts`, `stress`, `samples`, `profile` and (last) `summary`
 /// Parquet files into `dir`.
-pub fn write_experiment(dir: &Path, e: &Experiment) -> Result<(), ExperimentError> {
+pub fn write_experiment(
+    dir: &Path,
+    cfg: &SceneConfig,
+    e: &Experiment,
+) -> Result<(), ExperimentError> {
     let s = &e.outcome.snapshot;
+    // The resolved scene (file plus overrides) travels with the data: analyze reads it.
+    std::fs::create_dir_all(dir).map_err(|source| geo_io::IoError::File {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    let scene = toml::to_string(cfg).map_err(|e| geo_io::IoError::Frame {
+        table: "scene",
+        message: e.to_string(),
+    })?;
+    geo_io::write_text_atomic(&dir.join("scene.toml"), &scene)?;
     let mut tables = vec![
         ("particles", geo_io::particles_frame(e.index, s)?),
         ("contacts", geo_io::contacts_frame(e.index, s)?),

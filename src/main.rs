@@ -34,6 +34,8 @@ enum Verb {
     Reliability(stats_cli::ReliabilityArgs),
     /// Fit a distribution to a Parquet column and test the fit.
     Fit(stats_cli::FitArgs),
+    /// Compare the samples of a folder of experiments with theory (comparison.parquet).
+    Analyze(stats_cli::AnalyzeArgs),
 }
 
 #[derive(clap::Args)]
@@ -86,6 +88,7 @@ fn main() -> ExitCode {
         Verb::Theory(a) => stats_cli::theory(a),
         Verb::Reliability(a) => stats_cli::reliability(a),
         Verb::Fit(a) => stats_cli::fit(a),
+        Verb::Analyze(a) => stats_cli::analyze(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
@@ -112,7 +115,7 @@ fn run(a: RunArgs) -> Result<()> {
     let res = mesogeo::run_experiment(&cfg, 0, seed, &mut |p| rep.progress(p));
     rep.finish();
     let e = res.with_context(|| format!("experiment with seed {seed}"))?;
-    mesogeo::write_experiment(&a.out, &e)
+    mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| format!("writing {}", a.out.display()))?;
     let s = &e.summary;
     if a.json {
@@ -125,7 +128,7 @@ fn run(a: RunArgs) -> Result<()> {
         println!(
             "settled {} disks ({} / {}) in {:.2} s wall, {} steps, {:.3} s simulated\n\
              H = {:.4} m, porosity n = {:.4}, floor reaction / weight = {:.5}, \
-             unbalanced force ratio = {:.2e}\nwrote {}/{{particles,contacts,stress,summary}}.parquet",
+             unbalanced force ratio = {:.2e}\nwrote {}/{{particles,contacts,stress,samples,profile,summary}}.parquet and scene.toml",
             s.particles,
             s.backend,
             s.preset,

@@ -224,3 +224,125 @@ pub fn fit(a: FitArgs) -> Result<()> {
     }
     Ok(())
 }
+
+#[derive(clap::Args)]
+pub struct AnalyzeArgs {
+    /// A folder of experiments: every samples.parquet / summary.parquet below it is read.
+    dir: PathBuf,
+    /// Where to write comparison.parquet (default DIR/report).
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Parametric-bootstrap replicates for the p-values.
+    #[arg(long, default_value_t = 200)]
+    bootstrap: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+/// The comparison table of an ensemble (the first part of `analyze`: tables; figures and the
+/// packing report come with the ensemble verb).
+pub fn analyze(a: AnalyzeArgs) -> Result<()> {
+    use mesogeo::geo_sim::SceneConfig;
+    use mesogeo::geo_stats::compare::{CompareParams, comparison_frame, comparison_rows};
+    let scenes = mesogeo::geo_io::find_parts(&a.dir, "scene.toml")?;
+    let Some(first) = scenes.first() else {
+        bail!(
+            "{}: no scene.toml below this folder (is it a mesogeo output?)",
+            a.dir.display()
+        );
+    };
+    let cfg = SceneConfig::load(first, &[])?;
+    for s in &scenes[1..] {
+        let other = SceneConfig::load(s, &[])?;
+        // Seeds differ between experiments; everything else must match.
+        let (mut x, mut y) = (cfg.clone(), other);
+        x.scene.seed = 0;
+        y.scene.seed = 0;
+        if x != y {
+            bail!(
+                "{} and {} hold different scenes: analyze one ensemble at a time",
+                first.display(),
+                s.display()
+            );
+        }
+    }
+    let samples = mesogeo::geo_io::read_parts(&a.dir, "samples.parquet")?;
+    let summary = mesogeo::geo_io::read_parts(&a.dir, "summary.parquet")?;
+    let rows = comparison_rows(
+        &samples,
+        &summary,
+        &CompareParams {
+            density: cfg.particles.density,
+            g: cfg.gravity.g,
+            diameter: cfg.particles.diameter,
+            fit: FitOptions {
+                level: 0.95,
+                bootstrap: a.bootstrap,
+                seed: 1,
+            },
+        },
+    )
+    .with_context(|| format!("{}", a.dir.display()))?;
+    let mut df = comparison_frame(&rows)?;
+    let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    mesogeo::geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
+    if a.json {
+        let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
+        let list: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                json!({
+                    "point": r.point, "component": r.component, "n": r.n,
+                    "expected_mean": finite(r.expected_mean),
+                    "expected_interval": [finite(r.expected_lo), finite(r.expected_hi)],
+                    "sample_mean": finite(r.sample_mean),
+                    "sample_ci": [finite(r.sample_lo), finite(r.sample_hi)],
+                    "within": r.within, "dist": r.fit.family.name(),
+                    "ks_statistic": r.fit.ks_statistic, "ks_pvalue": r.fit.ks_pvalue,
+                    "ks_pvalue_bootstrap": finite(r.fit.ks_pvalue_bootstrap),
+                })
+            })
+            .collect();
+        println!(
+            "{}",
+            json!({"experiments": summary.height(), "report": out.display().to_string(), "rows": list})
+        );
+    } else {
+        println!(
+            "{} experiments; extensive stresses in J/m\n{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8} {:>8}",
+            summary.height(),
+            "point",
+            "comp",
+            "n",
+            "expected mean [interval]",
+            "sample mean [95% CI]",
+            "within",
+            "dist",
+            "KS p",
+            "boot p"
+        );
+        for r in &rows {
+            println!(
+                "{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8.3} {:>8.3}",
+                r.point,
+                r.component,
+                r.n,
+                format!(
+                    "{:.4e} [{:.4e}, {:.4e}]",
+                    r.expected_mean, r.expected_lo, r.expected_hi
+                ),
+                format!(
+                    "{:.4e} [{:.4e}, {:.4e}]",
+                    r.sample_mean, r.sample_lo, r.sample_hi
+                ),
+                if r.within { "yes" } else { "no" },
+                r.fit.family.name(),
+                r.fit.ks_pvalue,
+                r.fit.ks_pvalue_bootstrap
+            );
+        }
+        println!("wrote {}", out.join("comparison.parquet").display());
+    }
+    Ok(())
+}

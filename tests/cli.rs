@@ -374,3 +374,58 @@ fn theory_reliability_and_fit_verbs() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("torn.parquet"));
 }
+
+#[test]
+fn analyze_compares_a_small_ensemble_with_theory() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), SMALL);
+    let ens = tmp.path().join("ens");
+    for seed in 1..=4 {
+        let out = ens.join(format!("e{seed}")).display().to_string();
+        // Deep enough for the gravity regression (K0 and n come from it).
+        let o = mesogeo(&[
+            "run",
+            &scene,
+            "--out",
+            &out,
+            "--seed",
+            &seed.to_string(),
+            "--set",
+            "particles.count=150",
+            "--set",
+            "domain.width=0.1",
+            "--set",
+            "control_points.0.depth=0.05",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let v = json_of(&[
+        "analyze",
+        &ens.display().to_string(),
+        "--bootstrap",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(v["experiments"], 4);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3, "one point, three components");
+    for r in rows {
+        assert_eq!(r["n"], 4);
+        assert!(r["expected_mean"].is_f64() && r["sample_mean"].is_f64());
+    }
+    assert!(ens.join("report/comparison.parquet").exists());
+    // A folder holding another scene is refused.
+    let other = ens.join("other").display().to_string();
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &other,
+        "--set",
+        "particles.count=41",
+    ]);
+    assert!(o.status.success());
+    let o = mesogeo(&["analyze", &ens.display().to_string()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different scenes"));
+}

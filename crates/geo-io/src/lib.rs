@@ -13,7 +13,10 @@ pub use frames::{
     Summary, contacts_frame, particles_frame, profile_frame, samples_frame, stress_frame,
     summary_frame,
 };
-pub use write::{ExperimentFiles, read_parquet, write_experiment, write_parquet_atomic};
+pub use write::{
+    ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,
+    write_text_atomic,
+};
 
 use thiserror::Error;
 

@@ -92,3 +92,56 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
             message: e.to_string(),
         })
 }
+
+/// Every file named `name` under `dir` (recursively), sorted by path.
+pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).map_err(file_err(&d))? {
+            let e = e.map_err(file_err(&d))?;
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().is_some_and(|n| n == name) {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Reads and concatenates every `name` Parquet file under `dir`; a corrupt part is an error
+/// that names it.
+pub fn read_parts(dir: &Path, name: &str) -> Result<DataFrame, IoError> {
+    let parts = find_parts(dir, name)?;
+    let mut acc: Option<DataFrame> = None;
+    for p in &parts {
+        let df = read_parquet(p)?;
+        acc = Some(match acc {
+            None => df,
+            Some(mut a) => {
+                a.vstack_mut(&df).map_err(|e| IoError::Parquet {
+                    path: p.display().to_string(),
+                    message: format!("does not match the other parts: {e}"),
+                })?;
+                a
+            }
+        });
+    }
+    acc.ok_or_else(|| IoError::File {
+        path: dir.display().to_string(),
+        source: std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!("no {name} below this folder"),
+        ),
+    })
+}
+
+/// Writes `text` to `path` through a temporary name and a rename.
+pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), IoError> {
+    let tmp = tmp_name(path);
+    std::fs::write(&tmp, text).map_err(file_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(file_err(path))
+}

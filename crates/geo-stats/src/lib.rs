@@ -7,9 +7,11 @@
 //!   chi-square, log-likelihood and AIC.
 //! - [`reliability`]: exact tails of the total load of N grains (Gamma sums).
 //! - [`tables`]: polars tables for plots (PDF, log-binned histogram, Q-Q).
+//! - [`compare`]: the Results-section table: expected against sample means, fits, tests.
 //!
 //! Fits work on plain slices so that they can be fed from polars columns or anything else.
 
+pub mod compare;
 pub mod fit;
 pub mod reliability;
 pub mod tables;
