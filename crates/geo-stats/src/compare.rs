@@ -90,6 +90,9 @@ pub struct Row {
     pub fit: FitReport,
     /// For shear components, the AIC of the other candidate (normal vs Laplace).
     pub aic_other: f64,
+    /// Ensemble spread (sd) of the surface height H, m: reported beside the interval, not
+    /// in it, because depths are measured from each experiment's own surface.
+    pub height_sd: f64,
 }
 
 /// Builds the comparison rows from `samples` (the concatenated `samples.parquet` of an
@@ -112,6 +115,7 @@ pub fn comparison_rows(
     let k0s = f64s(summary, "k0", "summary")?;
     let (n_mean, n_sd) = mean_sd(&porosity);
     let (k0, _) = mean_sd(&k0s);
+    let (_, height_sd) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
     if !n_mean.is_finite() {
         return Err(err("summary has no finite porosity_fit or porosity".into()));
     }
@@ -182,6 +186,7 @@ pub fn comparison_rows(
                 within: m >= lo && m <= hi,
                 fit,
                 aic_other,
+                height_sd,
             });
         }
     }
@@ -233,6 +238,7 @@ pub fn comparison_frame(rows: &[Row]) -> Result<DataFrame, StatsError> {
         named(f(|r| r.fit.chi2_pvalue), "chi2_pvalue"),
         named(f(|r| r.fit.aic), "aic"),
         named(f(|r| r.aic_other), "aic_other"),
+        named(f(|r| r.height_sd), "height_sd"),
     ];
     DataFrame::new(rows.len(), cols).map_err(|e| err(e.to_string()))
 }

@@ -30,7 +30,9 @@ pub fn pdf_table(x: &[f64], bins: usize, model: &Model) -> Result<DataFrame, Sta
     } else {
         1.0
     };
-    let edges: Vec<f64> = (0..=bins).map(|k| lo + k as f64 * w).collect();
+    let mut edges: Vec<f64> = (0..=bins).map(|k| lo + k as f64 * w).collect();
+    // The last edge is the maximum itself, not lo + bins w rounded below it.
+    edges[bins] = edges[bins].max(hi);
     histogram(x, &edges, model)
 }
 
@@ -95,4 +97,65 @@ pub fn qq_table(x: &[f64], model: &Model) -> Result<DataFrame, StatsError> {
     let p: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
     let q: Vec<f64> = p.iter().map(|p| model.quantile(*p)).collect();
     frame(vec![col("p", p), col("sample", v), col("model", q)], n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::Family;
+
+    fn exp_sample(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| -(1.0 - (i as f64 + 0.5) / n as f64).ln())
+            .collect()
+    }
+
+    #[test]
+    fn histograms_integrate_to_one_and_follow_the_model() {
+        let x = exp_sample(20_000);
+        let m = Model {
+            family: Family::Exponential,
+            a: 1.0,
+            b: 0.0,
+        };
+        for df in [
+            pdf_table(&x, 40, &m).unwrap(),
+            log_histogram(&x, 5, &m).unwrap(),
+        ] {
+            let lo = df.column("bin_lo").unwrap().f64().unwrap().clone();
+            let hi = df.column("bin_hi").unwrap().f64().unwrap().clone();
+            let d = df.column("density").unwrap().f64().unwrap().clone();
+            let md = df.column("model_density").unwrap().f64().unwrap().clone();
+            let count: f64 = df.column("count").unwrap().f64().unwrap().sum().unwrap();
+            assert_eq!(count, 20_000.0);
+            let mut integral = 0.0;
+            for k in 0..df.height() {
+                let w = hi.get(k).unwrap() - lo.get(k).unwrap();
+                let dk = d.get(k).unwrap();
+                integral += dk * w;
+                // Where bins hold many values the histogram follows the density.
+                if dk * w * 20_000.0 > 500.0 {
+                    let rel = (dk / md.get(k).unwrap() - 1.0).abs();
+                    assert!(rel < 0.1, "bin {k}: {dk} vs {}", md.get(k).unwrap());
+                }
+            }
+            assert!((integral - 1.0).abs() < 1e-9, "{integral}");
+        }
+    }
+
+    #[test]
+    fn qq_of_a_model_sample_is_the_diagonal() {
+        let x = exp_sample(1000);
+        let m = Model {
+            family: Family::Exponential,
+            a: 1.0,
+            b: 0.0,
+        };
+        let q = qq_table(&x, &m).unwrap();
+        let s = q.column("sample").unwrap().f64().unwrap().clone();
+        let t = q.column("model").unwrap().f64().unwrap().clone();
+        for k in 0..q.height() {
+            assert!((s.get(k).unwrap() - t.get(k).unwrap()).abs() < 1e-9);
+        }
+    }
 }
