@@ -61,9 +61,13 @@ impl RapierBackend {
         let ip = &mut world.integration_parameters;
         ip.dt = tuning.dt;
         ip.num_solver_iterations = tuning.iterations as usize;
-        let soft = SpringCoefficients::new(tuning.natural_frequency, tuning.damping_ratio);
-        ip.contact_softness = soft;
-        ip.static_contact_softness = soft;
+        ip.contact_softness =
+            SpringCoefficients::new(tuning.natural_frequency, tuning.damping_ratio);
+        // Twice the effective mass against a fixed body: sqrt(2) lower for the same k_n.
+        ip.static_contact_softness = SpringCoefficients::new(
+            tuning.natural_frequency / std::f64::consts::SQRT_2,
+            tuning.damping_ratio,
+        );
         // The grain scale: keeps the prediction distance (and so the pair count) at grain
         // size (RAPIER.md: 0.6-0.8 s per step with length_unit = 1).
         ip.length_unit = cfg.particles.diameter;

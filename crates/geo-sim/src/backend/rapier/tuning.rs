@@ -6,16 +6,19 @@
 //! `c = 2 zeta m_eff (2 pi f)` (RAPIER.md measured the static stiffness of this rule: 2.9e6 N/m
 //! at 600 Hz on a fixed body, 3.2e7 at 2000 Hz).
 //!
-//! **Target stiffness.** YADE's frictional-Hookean law, which the study used, gives
-//! `k_n = E 2 r1 r2 / (r1 + r2)` (N/m): E r for two equal disks of radius r, E D against a wall
-//! (r2 -> infinity). For D = 0.01 m and E = 1e10 Pa that is 5e7 N/m disk-disk (the LAMMPS peer
-//! used the same kn = E r). A 2D continuum per unit thickness would instead suggest
-//! k_n ~ E x 1 m = 1e10 N/m; we follow YADE so that the numbers compare with the study.
+//! **Target stiffness.** Everything is per unit thickness t = 1 m. The 2D analogue of
+//! YADE's frictional-Hookean `k_n = E 2 r1 r2 / (r1 + r2)` for spheres is `k_n = E t`
+//! (N/m per metre of thickness), the same for every pair and against the walls. It is the
+//! mapping that keeps the study's dimensionless numbers: the overlap at the bottom of the
+//! pile is then D / kappa ~ 5e-7 D (YADE's spheres of the same E: ~7e-7 D), and the contact
+//! frequency sqrt(k_n / m_eff) ~ 3e5 rad/s (YADE: ~2.7e5). YADE's sphere formula applied to
+//! 2D masses per unit thickness, E r = 5e7 N/m, would be 200 times softer for the same load.
 //!
 //! **Mapping.** Disk-disk: m_eff = m/2 for the mean disk mass m, so
-//! `f = sqrt(2 k_n / m) / (2 pi)`. Disk-wall: m_eff = m and k_wall = E D = 2 k_n, which gives
-//! the same f, so one frequency serves both (`contact_softness` and
-//! `static_contact_softness`). With +-5 % diameters the real k_n varies by about +-10 %.
+//! `f = sqrt(2 k_n / m) / (2 pi)`; disk-wall: m_eff = m. rapier takes one frequency for
+//! disk-disk and one for fixed bodies (`contact_softness`, `static_contact_softness`); the
+//! wall frequency is sqrt(2) lower so that both realise the same k_n. With +-5 % diameters
+//! the disk mass, hence the realised k_n, varies by about +-10 %.
 //!
 //! **Stability.** rapier solves `iterations` substeps of h = dt / iterations; RAPIER.md found
 //! it stable only while `2 pi f h < 4`. The stiffest usable contact at a given dt is therefore
@@ -30,6 +33,9 @@
 //! by `examples/bench_case1.rs`.
 
 use crate::config::{Preset, SceneConfig};
+
+/// The out-of-plane thickness every 2D quantity is per, m.
+pub const THICKNESS: f64 = 1.0;
 
 /// Numerical settings of one preset before overrides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,13 +60,13 @@ impl PresetSettings {
                 damping_ratio: 10.0,
             },
             Preset::Balanced => Self {
-                dt: 5.0e-4,
+                dt: 2.5e-4,
                 iterations: 4,
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
             },
             Preset::Accurate => Self {
-                dt: 2.5e-4,
+                dt: 1.25e-4,
                 iterations: 4,
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
@@ -75,9 +81,10 @@ pub struct RapierTuning {
     pub dt: f64,
     pub iterations: u32,
     pub damping_ratio: f64,
-    /// Contact natural frequency, Hz (disk-disk and disk-wall alike).
+    /// Contact natural frequency, Hz, disk-disk; against the fixed walls it is this over
+    /// sqrt(2) (same k_n, twice the effective mass).
     pub natural_frequency: f64,
-    /// Physical k_n = E r of the mean disk pair, N/m.
+    /// Physical k_n = E t (t = 1 m), N/m.
     pub kn_physical: f64,
     /// k_n rapier realises: m_eff (2 pi f)^2, N/m.
     pub kn_used: f64,
@@ -100,10 +107,9 @@ impl RapierTuning {
             .unwrap_or(base.stability_fraction);
         let damping_ratio = cfg.backend.damping_ratio.unwrap_or(base.damping_ratio);
         let p = &cfg.particles;
-        let r = 0.5 * p.diameter;
         let m = p.mean_mass();
         let m_eff = 0.5 * m;
-        let kn_physical = p.youngs_modulus * r;
+        let kn_physical = p.youngs_modulus * THICKNESS;
         let omega_phys = (kn_physical / m_eff).sqrt();
         let h = dt / iterations as f64;
         let omega_max = 4.0 / h;
@@ -140,9 +146,9 @@ mod tests {
     #[test]
     fn frequency_reproduces_the_target_stiffness() {
         // Soft E: the physical stiffness is in reach and is used as is.
-        let t = RapierTuning::from_scene(&case1(&["particles.youngs_modulus=1e6"]));
+        let t = RapierTuning::from_scene(&case1(&["particles.youngs_modulus=1e4"]));
         assert!((t.kn_used / t.kn_physical - 1.0).abs() < 1e-12);
-        assert!((t.kn_physical - 1e6 * 0.005).abs() < 1e-9);
+        assert!((t.kn_physical - 1e4).abs() < 1e-9);
         let m_eff = 0.5 * 2600.0 * std::f64::consts::PI * 0.005 * 0.005;
         let w = 2.0 * std::f64::consts::PI * t.natural_frequency;
         assert!((m_eff * w * w / t.kn_physical - 1.0).abs() < 1e-12);
