@@ -294,6 +294,18 @@ pub struct BackendConfig {
     /// Damping ratio of rapier's contact regularisation (overrides the preset).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// DEM: time step over the critical step 2 sqrt(m_eff,min / k_n) (overrides the preset).
+    #[serde(default)]
+    pub safety_factor: Option<f64>,
+    /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.2.
+    #[serde(default)]
+    pub local_damping: Option<f64>,
+    /// DEM: tangential over normal stiffness k_t / k_n, default 0.25.
+    #[serde(default)]
+    pub tangential_ratio: Option<f64>,
+    /// DEM: Verlet skin in mean diameters, default 0.1.
+    #[serde(default)]
+    pub skin: Option<f64>,
 }
 
 impl Default for BackendConfig {
@@ -305,6 +317,10 @@ impl Default for BackendConfig {
             iterations: None,
             stability_fraction: None,
             damping_ratio: None,
+            safety_factor: None,
+            local_damping: None,
+            tangential_ratio: None,
+            skin: None,
         }
     }
 }
@@ -314,12 +330,15 @@ impl Default for BackendConfig {
 pub enum BackendKind {
     #[default]
     Rapier,
+    /// The explicit soft-disk DEM (frictional Hookean, as in YADE).
+    Dem,
 }
 
 impl BackendKind {
     pub fn name(self) -> &'static str {
         match self {
             BackendKind::Rapier => "rapier",
+            BackendKind::Dem => "dem",
         }
     }
 }
@@ -557,6 +576,24 @@ impl SceneConfig {
         }
         if let Some(z) = b.damping_ratio {
             check("backend.damping_ratio", z, 0.0, 100.0, "0 to 100")?;
+        }
+        if let Some(f) = b.safety_factor {
+            check("backend.safety_factor", f, 1e-4, 1.0, "1e-4 to 1")?;
+        }
+        if let Some(d) = b.local_damping {
+            check_half_open(
+                "backend.local_damping",
+                d,
+                0.0,
+                1.0,
+                "0 <= local_damping < 1",
+            )?;
+        }
+        if let Some(a) = b.tangential_ratio {
+            check("backend.tangential_ratio", a, 0.0, 10.0, "0 to 10")?;
+        }
+        if let Some(k) = b.skin {
+            check("backend.skin", k, 1e-3, 10.0, "1e-3 to 10 diameters")?;
         }
         Ok(())
     }

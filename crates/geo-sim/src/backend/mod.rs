@@ -4,6 +4,7 @@
 //! (pour, later footing) drive it through this trait only, so stresses and statistics never
 //! see an engine's types and cannot tell backends apart except by `Snapshot::meta.backend`.
 
+pub mod dem;
 pub mod rapier;
 
 use geo_core::{Disk, Snapshot};
@@ -40,5 +41,6 @@ pub fn build(
 ) -> Result<Box<dyn Backend>, SimError> {
     match cfg.backend.kind {
         BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::new(cfg, cloud, seed)?)),
+        BackendKind::Dem => Ok(Box::new(dem::DemBackend::new(cfg, cloud, seed)?)),
     }
 }

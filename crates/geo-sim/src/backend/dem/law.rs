@@ -1,0 +1,152 @@
+//! The frictional-Hookean contact law (Cundall & Strack 1979, as YADE's
+//! `Law2_ScGeom_FrictPhys_CundallStrack` plus a normal dashpot).
+//!
+//! For disks i and j with unit normal n from i to j, t = (-n_z, n_x), overlap
+//! delta = r_i + r_j - |x_j - x_i| > 0:
+//! - normal: the classical linear spring-dashpot `fn = k_n delta + c_n d(delta)/dt` with
+//!   `c_n = 2 zeta sqrt(m_eff k_n)` and `zeta = -ln e / sqrt(pi^2 + ln^2 e)`, so that a binary
+//!   collision rebounds with exactly the restitution coefficient e (e = 0: zeta = 1). Like
+//!   LAMMPS's `gran/hooke`, fn is not clamped at zero: clamping ends the collision early and
+//!   raises e (Schwager & Poeschel 2007 measured +60 % at e = 0.2; so did our test). The
+//!   dashpot is only attractive while two disks separate; at rest fn = k_n delta > 0;
+//! - tangential: an incremental spring, `u_s += v_t dt`, `ft = k_t u_s`, capped at
+//!   `|ft| <= mu fn` (the spring is then reset to the cap: sliding), where
+//!   `v_t = (v_j - v_i) . t - omega_j r_j - omega_i r_i` is the sliding velocity of j's
+//!   surface over i's at the contact point;
+//! - the force on i is `-fn n + ft t` (the sign rule of `geo_core::Contact`); the torque on
+//!   each disk is `+r ft` (n x t = 1).
+//!
+//! A wall is a partner of infinite mass at rest, with the same k_n (see `../rapier/tuning.rs`
+//! for why k_n = E t per unit thickness).
+
+/// Constants of the law for one scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Law {
+    /// Normal and tangential stiffness, N/m (per unit thickness).
+    pub kn: f64,
+    pub kt: f64,
+    /// Damping ratio of the normal dashpot.
+    pub zeta: f64,
+    /// Coulomb coefficient between disks, and against the floor and the walls.
+    pub mu: f64,
+    pub mu_floor: f64,
+    pub mu_wall: f64,
+}
+
+/// zeta from the restitution coefficient e (0 <= e <= 1).
+pub fn damping_ratio(e: f64) -> f64 {
+    if e <= 0.0 {
+        1.0
+    } else if e >= 1.0 {
+        0.0
+    } else {
+        let l = e.ln();
+        -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+    }
+}
+
+/// What one contact evaluation gives.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    pub fn_: f64,
+    pub ft: f64,
+    /// Force on i, N/m.
+    pub f: [f64; 2],
+}
+
+/// Evaluates the law. `n` is the unit normal from i to j, `vrel = v_j - v_i` at the centres,
+/// `spin = omega_i r_i + omega_j r_j`, `m_eff` the effective mass, `us` the tangential spring
+/// (updated in place), `mu` the friction coefficient of this pair.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn evaluate(
+    law: &Law,
+    mu: f64,
+    n: [f64; 2],
+    overlap: f64,
+    vrel: [f64; 2],
+    spin: f64,
+    m_eff: f64,
+    us: &mut f64,
+    dt: f64,
+) -> ContactForce {
+    let t = [-n[1], n[0]];
+    let vn = vrel[0] * n[0] + vrel[1] * n[1];
+    let cn = 2.0 * law.zeta * (m_eff * law.kn).sqrt();
+    let fn_ = law.kn * overlap - cn * vn;
+    let vt = vrel[0] * t[0] + vrel[1] * t[1] - spin;
+    *us += vt * dt;
+    let mut ft = law.kt * *us;
+    let cap = mu * fn_.max(0.0);
+    if ft.abs() > cap {
+        ft = cap.copysign(ft);
+        *us = if law.kt > 0.0 { ft / law.kt } else { 0.0 };
+    }
+    ContactForce {
+        fn_,
+        ft,
+        f: [-fn_ * n[0] + ft * t[0], -fn_ * n[1] + ft * t[1]],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restitution_of_the_dashpot() {
+        // A linear spring-dashpot collision of duration pi / omega_d rebounds with
+        // e = exp(-zeta pi / sqrt(1 - zeta^2)): invert the mapping.
+        for e in [0.1, 0.5, 0.9] {
+            let z: f64 = damping_ratio(e);
+            let back = (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+            assert!((back - e).abs() < 1e-12);
+        }
+        assert_eq!(damping_ratio(0.0), 1.0);
+    }
+
+    #[test]
+    fn friction_is_capped_and_opposes_sliding() {
+        let law = Law {
+            kn: 1e6,
+            kt: 2.5e5,
+            zeta: 0.0,
+            mu: 0.5,
+            mu_floor: 0.5,
+            mu_wall: 0.0,
+        };
+        let mut us = 0.0;
+        // j slides along +t relative to i: the friction on i points along +t.
+        let c = evaluate(
+            &law,
+            0.5,
+            [1.0, 0.0],
+            1e-5,
+            [0.0, 1.0],
+            0.0,
+            1.0,
+            &mut us,
+            1e-3,
+        );
+        assert!((c.fn_ - 10.0).abs() < 1e-9);
+        assert!((c.ft - 5.0).abs() < 1e-9, "capped at mu fn: {}", c.ft);
+        assert!((us - 5.0 / 2.5e5).abs() < 1e-15);
+        assert!((c.f[0] + 10.0).abs() < 1e-9 && (c.f[1] - 5.0).abs() < 1e-9);
+        // Separating fast: the dashpot pulls (fn < 0), and friction vanishes with it.
+        let mut u2 = 0.0;
+        let law_d = Law { zeta: 1.0, ..law };
+        let c = evaluate(
+            &law_d,
+            0.5,
+            [1.0, 0.0],
+            1e-9,
+            [10.0, 1.0],
+            0.0,
+            1.0,
+            &mut u2,
+            1e-3,
+        );
+        assert!((c.fn_ - (1e6 * 1e-9 - 2.0 * 1e3 * 10.0)).abs() < 1e-9);
+        assert_eq!(c.ft, 0.0);
+    }
+}

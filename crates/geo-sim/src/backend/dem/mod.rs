@@ -1,0 +1,492 @@
+//! The explicit soft-disk DEM backend: the accurate end of the speed/accuracy trade.
+//!
+//! Frictional Hookean contacts (`law`), f64 throughout, per unit thickness with
+//! k_n = E t (t = 1 m, the 2D analogue of YADE's E 2 r1 r2 / (r1 + r2): see
+//! `../rapier/tuning.rs`), k_t = alpha k_n, Coulomb mu = tan(phi), disk rotation. Time
+//! integration is YADE's leapfrog (velocities at half steps, a symplectic scheme) with its
+//! non-viscous local damping `f_k *= 1 - d sgn(f_k v_k)` on every degree of freedom.
+//!
+//! **Time step.** A contact is a spring of stiffness k_n on the effective mass m_eff, which
+//! the leapfrog integrates stably only for dt < 2 / omega = 2 sqrt(m_eff / k_n). With
+//! m_eff,min = m_min / 2 (two of the lightest disks) this is the critical step; the step is
+//! `safety_factor` times it, and a configured `backend.dt` above it is refused.
+//!
+//! **Determinism.** Pair forces are evaluated in parallel (rayon) into a vector in pair
+//! order, then summed onto the disks serially in that order: the result is bit-identical
+//! for any number of threads.
+
+pub mod law;
+pub mod neighbours;
+
+use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot, SnapshotMeta};
+use rayon::prelude::*;
+
+use self::law::{ContactForce, Law, damping_ratio, evaluate};
+use self::neighbours::{Pair, build_pairs};
+use super::Backend;
+use super::rapier::tuning::THICKNESS;
+use crate::config::{Preset, SceneConfig};
+use crate::error::{ConfigError, SimError};
+use crate::generate::DiskInit;
+
+/// The three boundaries a disk may touch, in the order of the per-disk wall state.
+const WALLS: [Boundary; 3] = [Boundary::Floor, Boundary::LeftWall, Boundary::RightWall];
+
+/// Last wall contact of one disk with one boundary.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct WallState {
+    us: f64,
+    fn_: f64,
+    ft: f64,
+    overlap: f64,
+}
+
+pub struct DemBackend {
+    x: Vec<[f64; 2]>,
+    v: Vec<[f64; 2]>,
+    omega: Vec<f64>,
+    r: Vec<f64>,
+    m: Vec<f64>,
+    inertia: Vec<f64>,
+    pairs: Vec<Pair>,
+    walls: Vec<[WallState; 3]>,
+    x_at_build: Vec<[f64; 2]>,
+    law: Law,
+    dt: f64,
+    dt_critical: f64,
+    safety: f64,
+    local_damping: f64,
+    skin: f64,
+    rotations: bool,
+    gravity: f64,
+    domain: Domain,
+    steps: u64,
+    seed: u64,
+}
+
+impl DemBackend {
+    pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
+        let p = &cfg.particles;
+        let b = &cfg.backend;
+        let kn = p.youngs_modulus * THICKNESS;
+        let mu = p.friction_coefficient();
+        let law = Law {
+            kn,
+            kt: b.tangential_ratio.unwrap_or(0.25) * kn,
+            zeta: damping_ratio(p.restitution),
+            mu,
+            mu_floor: cfg.domain.floor_friction_angle.map_or(mu, f64::tan),
+            mu_wall: cfg.domain.wall_friction_angle.tan(),
+        };
+        let r: Vec<f64> = cloud.iter().map(|d| d.radius).collect();
+        let m: Vec<f64> = r
+            .iter()
+            .map(|r| p.density * std::f64::consts::PI * r * r * THICKNESS)
+            .collect();
+        let m_min = m.iter().cloned().fold(f64::INFINITY, f64::min);
+        let dt_critical = 2.0 * (0.5 * m_min / kn).sqrt();
+        let safety = b.safety_factor.unwrap_or(match b.preset {
+            Preset::Fast => 0.3,
+            Preset::Balanced => 0.2,
+            Preset::Accurate => 0.1,
+        });
+        let dt = match b.dt {
+            Some(dt) if dt > dt_critical => {
+                return Err(ConfigError::OutOfRange {
+                    field: "backend.dt".into(),
+                    value: dt.to_string(),
+                    allowed: format!(
+                        "at most the critical step 2 sqrt(m_eff / k_n) = {dt_critical:.3e} s \
+                         for the dem backend at this E and D"
+                    ),
+                }
+                .into());
+            }
+            Some(dt) => dt,
+            None => safety * dt_critical,
+        };
+        let x: Vec<[f64; 2]> = cloud.iter().map(|d| [d.x, d.z]).collect();
+        let skin = b.skin.unwrap_or(0.1) * p.diameter;
+        let pairs = build_pairs(&x, &r, skin, &[]);
+        Ok(Self {
+            v: vec![[0.0; 2]; x.len()],
+            omega: vec![0.0; x.len()],
+            inertia: m.iter().zip(&r).map(|(m, r)| 0.5 * m * r * r).collect(),
+            walls: vec![[WallState::default(); 3]; x.len()],
+            x_at_build: x.clone(),
+            x,
+            r,
+            m,
+            pairs,
+            law,
+            dt,
+            dt_critical,
+            safety,
+            local_damping: b.local_damping.unwrap_or(0.2),
+            skin,
+            rotations: mu > 0.0 || law.mu_floor > 0.0 || law.mu_wall > 0.0,
+            gravity: cfg.gravity.g,
+            domain: Domain {
+                width: cfg.domain.width,
+            },
+            steps: 0,
+            seed,
+        })
+    }
+
+    /// The critical step, s.
+    pub fn dt_critical(&self) -> f64 {
+        self.dt_critical
+    }
+
+    fn maybe_rebuild(&mut self) {
+        let half = 0.5 * self.skin;
+        let moved = self
+            .x
+            .iter()
+            .zip(&self.x_at_build)
+            .any(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > half * half);
+        if moved {
+            self.pairs = build_pairs(&self.x, &self.r, self.skin, &self.pairs);
+            self.x_at_build.clone_from(&self.x);
+        }
+    }
+
+    fn one_step(&mut self) {
+        self.maybe_rebuild();
+        let n = self.x.len();
+        let dt = self.dt;
+        let law = self.law;
+        let (x, v, omega, r, m) = (&self.x, &self.v, &self.omega, &self.r, &self.m);
+        // Pair forces, in parallel, in pair order.
+        let pf: Vec<ContactForce> = self
+            .pairs
+            .par_iter_mut()
+            .with_min_len(512)
+            .map(|p| {
+                let (i, j) = (p.i as usize, p.j as usize);
+                let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
+                let dist = d[0].hypot(d[1]);
+                let overlap = r[i] + r[j] - dist;
+                if overlap <= 0.0 || dist <= 0.0 {
+                    p.us = 0.0;
+                    p.fn_ = 0.0;
+                    p.ft = 0.0;
+                    p.overlap = overlap;
+                    return ContactForce::default();
+                }
+                let nrm = [d[0] / dist, d[1] / dist];
+                let vrel = [v[j][0] - v[i][0], v[j][1] - v[i][1]];
+                let spin = omega[i] * r[i] + omega[j] * r[j];
+                let m_eff = m[i] * m[j] / (m[i] + m[j]);
+                let c = evaluate(&law, law.mu, nrm, overlap, vrel, spin, m_eff, &mut p.us, dt);
+                p.fn_ = c.fn_;
+                p.ft = c.ft;
+                p.overlap = overlap;
+                c
+            })
+            .collect();
+        let mut f: Vec<[f64; 2]> = m.iter().map(|m| [0.0, -m * self.gravity]).collect();
+        let mut tq = vec![0.0f64; n];
+        for (p, c) in self.pairs.iter().zip(&pf) {
+            if c.fn_ == 0.0 && c.ft == 0.0 {
+                continue;
+            }
+            let (i, j) = (p.i as usize, p.j as usize);
+            f[i][0] += c.f[0];
+            f[i][1] += c.f[1];
+            f[j][0] -= c.f[0];
+            f[j][1] -= c.f[1];
+            tq[i] += r[i] * c.ft;
+            tq[j] += r[j] * c.ft;
+        }
+        // Walls, per disk (independent: parallel and deterministic).
+        let (left, right) = (self.domain.left(), self.domain.right());
+        let wall_f: Vec<([f64; 2], f64)> = self
+            .walls
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(512)
+            .map(|(i, ws)| {
+                let mut fsum = [0.0; 2];
+                let mut tsum = 0.0;
+                for (k, b) in WALLS.iter().enumerate() {
+                    let (nrm, gap, mu) = match b {
+                        Boundary::Floor => ([0.0, -1.0], x[i][1], law.mu_floor),
+                        Boundary::LeftWall => ([-1.0, 0.0], x[i][0] - left, law.mu_wall),
+                        _ => ([1.0, 0.0], right - x[i][0], law.mu_wall),
+                    };
+                    let overlap = r[i] - gap;
+                    let w = &mut ws[k];
+                    w.overlap = overlap;
+                    if overlap <= 0.0 {
+                        *w = WallState {
+                            overlap,
+                            ..WallState::default()
+                        };
+                        continue;
+                    }
+                    let vrel = [-v[i][0], -v[i][1]];
+                    let c = evaluate(
+                        &law,
+                        mu,
+                        nrm,
+                        overlap,
+                        vrel,
+                        omega[i] * r[i],
+                        m[i],
+                        &mut w.us,
+                        dt,
+                    );
+                    w.fn_ = c.fn_;
+                    w.ft = c.ft;
+                    fsum[0] += c.f[0];
+                    fsum[1] += c.f[1];
+                    tsum += r[i] * c.ft;
+                }
+                (fsum, tsum)
+            })
+            .collect();
+        // Local damping and the leapfrog update.
+        let d = self.local_damping;
+        let damp = |f: f64, v: f64| f * (1.0 - d * (f * v).signum());
+        let rotations = self.rotations;
+        let inertia = &self.inertia;
+        self.x
+            .par_iter_mut()
+            .zip(self.v.par_iter_mut())
+            .zip(self.omega.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(i, ((xi, vi), wi))| {
+                let fx = damp(f[i][0] + wall_f[i].0[0], vi[0]);
+                let fz = damp(f[i][1] + wall_f[i].0[1], vi[1]);
+                vi[0] += dt * fx / m[i];
+                vi[1] += dt * fz / m[i];
+                xi[0] += dt * vi[0];
+                xi[1] += dt * vi[1];
+                if rotations {
+                    let t = damp(tq[i] + wall_f[i].1, *wi);
+                    *wi += dt * t / inertia[i];
+                }
+            });
+        self.steps += 1;
+    }
+}
+
+impl Backend for DemBackend {
+    fn name(&self) -> &'static str {
+        "dem"
+    }
+
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn step(&mut self, n: u64) {
+        for _ in 0..n {
+            self.one_step();
+        }
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn sim_time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    fn disks(&self) -> Vec<Disk> {
+        (0..self.x.len())
+            .map(|i| Disk {
+                id: i as u32,
+                x: self.x[i][0],
+                z: self.x[i][1],
+                radius: self.r[i],
+                mass: self.m[i],
+                vx: self.v[i][0],
+                vz: self.v[i][1],
+                omega: self.omega[i],
+            })
+            .collect()
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        let disks = self.disks();
+        let mut contacts = Vec::new();
+        // The forces of the last step, at the positions they were computed from: the step
+        // has moved the disks by v dt since, a relative change of order v dt / D.
+        let walls_of = |i: usize, contacts: &mut Vec<Contact>| {
+            for (k, b) in WALLS.iter().enumerate() {
+                let w = self.walls[i][k];
+                if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
+                    continue;
+                }
+                let a = self.x[i];
+                let (nx, nz, gap) = match b {
+                    Boundary::Floor => (0.0, -1.0, a[1]),
+                    Boundary::LeftWall => (-1.0, 0.0, a[0] - self.domain.left()),
+                    _ => (1.0, 0.0, self.domain.right() - a[0]),
+                };
+                contacts.push(Contact {
+                    i: i as u32,
+                    j: Partner::Boundary(*b),
+                    px: a[0] + gap * nx,
+                    pz: a[1] + gap * nz,
+                    nx,
+                    nz,
+                    fn_: w.fn_,
+                    ft: w.ft,
+                    overlap: w.overlap,
+                });
+            }
+        };
+        let mut pk = 0;
+        for i in 0..self.x.len() {
+            while pk < self.pairs.len() && self.pairs[pk].i as usize == i {
+                let p = self.pairs[pk];
+                pk += 1;
+                if p.overlap <= 0.0 || (p.fn_ == 0.0 && p.ft == 0.0) {
+                    continue;
+                }
+                let (a, b) = (self.x[i], self.x[p.j as usize]);
+                let (dx, dz) = (b[0] - a[0], b[1] - a[1]);
+                let dist = dx.hypot(dz);
+                let (nx, nz) = (dx / dist, dz / dist);
+                let s = self.r[i] - 0.5 * p.overlap;
+                contacts.push(Contact {
+                    i: i as u32,
+                    j: Partner::Disk(p.j),
+                    px: a[0] + s * nx,
+                    pz: a[1] + s * nz,
+                    nx,
+                    nz,
+                    fn_: p.fn_,
+                    ft: p.ft,
+                    overlap: p.overlap,
+                });
+            }
+            walls_of(i, &mut contacts);
+        }
+        contacts.sort_by_key(|c| (c.i, c.j.code()));
+        Snapshot {
+            disks,
+            contacts,
+            domain: self.domain,
+            gravity: self.gravity,
+            meta: SnapshotMeta {
+                backend: self.name().into(),
+                seed: self.seed,
+                steps: self.steps,
+                sim_time: self.sim_time(),
+            },
+        }
+    }
+
+    fn settings(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("dt", self.dt),
+            ("dt_critical", self.dt_critical),
+            ("safety_factor", self.safety),
+            ("kn_physical", self.law.kn),
+            ("kn_used", self.law.kn),
+            ("kt", self.law.kt),
+            ("damping_ratio", self.law.zeta),
+            ("local_damping", self.local_damping),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::pour_cloud;
+
+    fn scene(extra: &[&str]) -> SceneConfig {
+        let text = "[particles]\ncount = 2\ndiameter = 0.01\ndensity = 2600\n\
+                    youngs_modulus = 1e7\nfriction_angle = 0.5235987755982988\n\
+                    [domain]\nwidth = 0.2\n[backend]\nkind = \"dem\"\n";
+        let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        SceneConfig::from_toml_str(text, "t", &o).unwrap()
+    }
+
+    /// Rebound over approach speed of two disks meeting head-on without gravity.
+    fn head_on(e: f64, safety: f64) -> f64 {
+        let cfg = scene(&[
+            "gravity.g=0.001",
+            &format!("particles.restitution={e}"),
+            "backend.local_damping=0.0",
+            &format!("backend.safety_factor={safety}"),
+        ]);
+        let cloud = [
+            DiskInit {
+                x: -0.0051,
+                z: 0.1,
+                radius: 0.005,
+            },
+            DiskInit {
+                x: 0.0051,
+                z: 0.1,
+                radius: 0.005,
+            },
+        ];
+        let mut b = DemBackend::new(&cfg, &cloud, 0).unwrap();
+        b.v = vec![[0.5, 0.0], [-0.5, 0.0]];
+        // Contact lasts pi / omega_d ~ 1e-3 s: 0.01 s sees it through.
+        let steps = (0.01 / b.dt) as u64;
+        b.step(steps);
+        b.v[1][0] - b.v[0][0]
+    }
+
+    /// The rebound matches the restitution the dashpot was built from, with a first-order
+    /// error in dt (the leapfrog's dashpot sees the half-step velocity): within 4 % at
+    /// dt = 0.02 dt_crit and 0.5 % at 0.002 dt_crit.
+    #[test]
+    fn head_on_collision_restitution_matches_the_damping() {
+        for e in [0.2, 0.5, 0.9] {
+            let coarse = head_on(e, 0.02);
+            let fine = head_on(e, 0.002);
+            assert!(
+                (coarse / e - 1.0).abs() < 0.04,
+                "e = {e}: {coarse} at 0.02 dt_c"
+            );
+            assert!(
+                (fine / e - 1.0).abs() < 0.005,
+                "e = {e}: {fine} at 0.002 dt_c"
+            );
+        }
+    }
+
+    #[test]
+    fn a_step_above_the_critical_one_is_refused() {
+        let cfg = scene(&[]);
+        let cloud = pour_cloud(&cfg, 1).unwrap();
+        let crit = DemBackend::new(&cfg, &cloud, 1).unwrap().dt_critical();
+        let bad = scene(&[&format!("backend.dt={}", 2.0 * crit)]);
+        let e = DemBackend::new(&bad, &cloud, 1).err().unwrap().to_string();
+        assert!(e.contains("backend.dt") && e.contains("critical"), "{e}");
+    }
+
+    /// Forces are summed in a fixed order: any number of threads gives the same bits.
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let cfg = scene(&["particles.count=2000", "domain.width=0.6"]);
+        let cloud = pour_cloud(&cfg, 3).unwrap();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
+                    b.step(3000);
+                    b.snapshot()
+                })
+        };
+        let (a, c) = (run(1), run(2));
+        assert!(!a.contacts.is_empty(), "the cloud has landed");
+        assert_eq!(a.disks, c.disks);
+        assert_eq!(a.contacts, c.contacts);
+    }
+}
