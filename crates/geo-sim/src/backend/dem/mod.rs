@@ -166,15 +166,19 @@ impl DemBackend {
             .map(|p| {
                 let (i, j) = (p.i as usize, p.j as usize);
                 let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
-                let dist = d[0].hypot(d[1]);
-                let overlap = r[i] + r[j] - dist;
-                if overlap <= 0.0 || dist <= 0.0 {
+                // Most listed pairs are apart: test the squared distance before any root
+                // (libm's hypot was a quarter of the step time).
+                let d2 = d[0] * d[0] + d[1] * d[1];
+                let reach = r[i] + r[j];
+                if d2 >= reach * reach || d2 <= 0.0 {
                     p.us = 0.0;
                     p.fn_ = 0.0;
                     p.ft = 0.0;
-                    p.overlap = overlap;
+                    p.overlap = 0.0; // apart (or coincident): not a contact
                     return ContactForce::default();
                 }
+                let dist = d2.sqrt();
+                let overlap = reach - dist;
                 let nrm = [d[0] / dist, d[1] / dist];
                 let vrel = [v[j][0] - v[i][0], v[j][1] - v[i][1]];
                 let spin = omega[i] * r[i] + omega[j] * r[j];

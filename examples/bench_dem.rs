@@ -1,0 +1,77 @@
+//! Benchmark: particle-steps per second of the DEM backend on 1 and 2 threads.
+//!
+//! ```text
+//! cargo run --release --example bench_dem [-- STEPS]
+//! ```
+//! 5000 disks of the Case 1 grain size (E = 1e10 Pa), all of the mean diameter, start on a
+//! triangular lattice with gaps of 1e-4 D, so every disk touches its six neighbours within
+//! the 200 warm-up steps and the crystal compresses under gravity: a contact density above
+//! that of a random pile (coordination 6 against about 4), so the figure is conservative.
+
+use std::time::Instant;
+
+use mesogeo::geo_sim::SceneConfig;
+use mesogeo::geo_sim::backend::Backend;
+use mesogeo::geo_sim::backend::dem::DemBackend;
+use mesogeo::geo_sim::generate::DiskInit;
+
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
+
+fn lattice(cfg: &SceneConfig) -> Vec<DiskInit> {
+    let p = &cfg.particles;
+    let r_max = 0.5 * p.diameter;
+    let s = 2.0 * r_max * (1.0 + 1e-4);
+    let half = 0.5 * cfg.domain.width;
+    let cols = ((cfg.domain.width - s) / s).floor() as usize;
+    let mut out = Vec::new();
+    let mut row = 0;
+    while out.len() < p.count as usize {
+        for c in 0..cols {
+            if out.len() == p.count as usize {
+                break;
+            }
+            let shift = if row % 2 == 1 { 0.5 * s } else { 0.0 };
+            out.push(DiskInit {
+                x: -half + r_max + shift + c as f64 * s,
+                z: r_max + row as f64 * s * 0.866_025_403_8 + 1e-4 * s,
+                radius: r_max,
+            });
+        }
+        row += 1;
+    }
+    out
+}
+
+fn main() {
+    let steps: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
+    let cfg = SceneConfig::load(
+        std::path::Path::new(SCENE),
+        &["backend.kind=\"dem\"".into()],
+    )
+    .expect("scene");
+    let cloud = lattice(&cfg);
+    println!("| threads | disks | steps | dt s | wall s | particle-steps/s | contacts at end |");
+    println!("|---|---|---|---|---|---|---|");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        let (wall, dt, contacts) = pool.install(|| {
+            let mut b = DemBackend::new(&cfg, &cloud, 1).expect("backend");
+            b.step(200); // warm up: first contacts, first list rebuilds
+            let t = Instant::now();
+            b.step(steps);
+            let wall = t.elapsed().as_secs_f64();
+            (wall, b.dt(), b.snapshot().contacts.len())
+        });
+        println!(
+            "| {threads} | {} | {steps} | {dt:.3e} | {wall:.2} | {:.3e} | {contacts} |",
+            cloud.len(),
+            cloud.len() as f64 * steps as f64 / wall
+        );
+    }
+}
