@@ -10,6 +10,7 @@ pub use geo_sim;
 pub use geo_stats;
 pub use geo_stress;
 
+pub mod ensemble;
 mod experiment;
 
 pub use experiment::{Experiment, ExperimentError, run_experiment, write_experiment};

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use mesogeo::geo_sim::SceneConfig;
 
+mod ensemble_cli;
 mod progress;
 mod stats_cli;
 use progress::Reporter;
@@ -27,6 +28,8 @@ enum Verb {
     /// Pour and settle one experiment; write particles, contacts, stress and summary Parquet
     /// files into --out.
     Run(RunArgs),
+    /// Run M experiments of a scene in parallel into a resumable folder (--shard K/N).
+    Ensemble(ensemble_cli::EnsembleArgs),
     /// Continuum stresses at a point: gravity, plus a strip load with --pressure; principal
     /// stresses, shear ratio and rotation.
     Theory(stats_cli::TheoryArgs),
@@ -85,6 +88,7 @@ fn main() -> ExitCode {
     };
     let res = match cli.verb {
         Verb::Run(a) => run(a),
+        Verb::Ensemble(a) => ensemble_cli::ensemble(a),
         Verb::Theory(a) => stats_cli::theory(a),
         Verb::Reliability(a) => stats_cli::reliability(a),
         Verb::Fit(a) => stats_cli::fit(a),

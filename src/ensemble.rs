@@ -1,0 +1,178 @@
+//! Ensembles: many experiments of one scene, in parallel, resumable and sharded.
+//!
+//! Layout of an ensemble folder:
+//! - `scene.toml`: the resolved scene (base seed included) and `ensemble.json` (mesogeo
+//!   version, experiment count); a rerun with another scene in the same folder is refused;
+//! - `parts/eNNNNNN/`: one complete experiment (the files of `mesogeo run`), written in a
+//!   hidden temporary folder and renamed when complete, so a kill leaves no torn part;
+//! - `failed/eNNNNNN.txt`: why an experiment failed (it is retried on the next run).
+//!
+//! The seed of experiment i is a function of the base seed and i alone (SplitMix64), so the
+//! result does not depend on threads, shards or resumption.
+
+use std::path::{Path, PathBuf};
+
+use geo_sim::SceneConfig;
+use rayon::prelude::*;
+
+use crate::{ExperimentError, run_experiment, write_experiment};
+
+/// The seed of experiment `i` of an ensemble with base seed `base` (SplitMix64 of both),
+/// kept below 2^63 so that it is a TOML integer (each part stores its scene).
+pub fn experiment_seed(base: u64, i: u64) -> u64 {
+    let mut z = base
+        ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(0x632B_E59B_D9B4_E019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)) >> 1
+}
+
+/// Which experiments a shard runs: those with i mod n == k.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub k: u64,
+    pub n: u64,
+}
+
+impl Shard {
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 0/4"))?;
+        let k: u64 = k
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard {s}: K is not a number"))?;
+        let n: u64 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("--shard {s}: N is not a number"))?;
+        if n == 0 || k >= n {
+            return Err(format!("--shard {s}: allowed 0 <= K < N"));
+        }
+        Ok(Self { k, n })
+    }
+}
+
+/// What happened to one experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Done,
+    Skipped,
+    Failed(String),
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EnsembleError {
+    #[error("{0}")]
+    Io(String),
+    #[error(
+        "{dir} holds another ensemble (its scene.toml differs from this scene); use another --out or delete it"
+    )]
+    SceneChanged { dir: String },
+}
+
+fn io(p: &Path, e: impl std::fmt::Display) -> EnsembleError {
+    EnsembleError::Io(format!("{}: {e}", p.display()))
+}
+
+pub fn part_dir(dir: &Path, i: u64) -> PathBuf {
+    dir.join("parts").join(format!("e{i:06}"))
+}
+
+/// Prepares `dir` for `cfg`: stores the scene, or checks that the stored one is the same.
+pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), EnsembleError> {
+    std::fs::create_dir_all(dir.join("parts")).map_err(|e| io(dir, e))?;
+    let scene_path = dir.join("scene.toml");
+    let text = toml::to_string(cfg).map_err(|e| io(&scene_path, e))?;
+    if scene_path.exists() {
+        let stored = SceneConfig::load(&scene_path, &[]).map_err(|e| io(&scene_path, e))?;
+        if &stored != cfg {
+            return Err(EnsembleError::SceneChanged {
+                dir: dir.display().to_string(),
+            });
+        }
+    } else {
+        geo_io::write_text_atomic(&scene_path, &text).map_err(|e| io(&scene_path, e))?;
+    }
+    let meta = serde_json::json!({
+        "mesogeo_version": env!("CARGO_PKG_VERSION"),
+        "experiments": experiments,
+    });
+    geo_io::write_text_atomic(&dir.join("ensemble.json"), &meta.to_string())
+        .map_err(|e| io(dir, e))?;
+    // Temporary folders of a killed run: never complete, always redone.
+    let parts = dir.join("parts");
+    for e in std::fs::read_dir(&parts).map_err(|e| io(&parts, e))? {
+        let p = e.map_err(|e| io(&parts, e))?.path();
+        if p.file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with('.'))
+        {
+            let _ = std::fs::remove_dir_all(&p);
+        }
+    }
+    Ok(())
+}
+
+/// Runs (or skips, when complete) experiment `i` into its part folder.
+pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64) -> Outcome {
+    let final_dir = part_dir(dir, i);
+    if final_dir.join("summary.parquet").exists() {
+        return Outcome::Skipped;
+    }
+    let seed = experiment_seed(cfg.scene.seed, i);
+    let tmp = dir
+        .join("parts")
+        .join(format!(".e{i:06}.{}.tmp", std::process::id()));
+    let failed = dir.join("failed").join(format!("e{i:06}.txt"));
+    let res: Result<(), ExperimentError> = (|| {
+        let mut c = cfg.clone();
+        c.scene.seed = seed;
+        let e = run_experiment(&c, i, seed, &mut |_| {})?;
+        let _ = std::fs::remove_dir_all(&tmp);
+        write_experiment(&tmp, &c, &e)?;
+        Ok(())
+    })();
+    match res {
+        Ok(()) => match std::fs::rename(&tmp, &final_dir) {
+            Ok(()) => {
+                let _ = std::fs::remove_file(&failed);
+                Outcome::Done
+            }
+            Err(e) => Outcome::Failed(format!("renaming {}: {e}", tmp.display())),
+        },
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            let reason = format!("experiment {i} (seed {seed}): {e}");
+            let _ = std::fs::create_dir_all(dir.join("failed"));
+            let _ = geo_io::write_text_atomic(&failed, &format!("{reason}\n"));
+            Outcome::Failed(reason)
+        }
+    }
+}
+
+/// Runs the experiments of `shard` among 0..experiments on the current rayon pool, calling
+/// `progress` after each one (from worker threads).
+pub fn run_ensemble(
+    dir: &Path,
+    cfg: &SceneConfig,
+    experiments: u64,
+    shard: Shard,
+    progress: &(dyn Fn(u64, &Outcome) + Sync),
+) -> Result<Vec<(u64, Outcome)>, EnsembleError> {
+    prepare(dir, cfg, experiments)?;
+    let ids: Vec<u64> = (0..experiments)
+        .filter(|i| i % shard.n == shard.k)
+        .collect();
+    let out: Vec<(u64, Outcome)> = ids
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| {
+            let o = run_one(dir, cfg, i);
+            progress(i, &o);
+            (i, o)
+        })
+        .collect();
+    Ok(out)
+}

@@ -1,0 +1,159 @@
+//! `mesogeo ensemble`: the CLI over `mesogeo::ensemble`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use mesogeo::ensemble::{Outcome, Shard, run_ensemble};
+use mesogeo::geo_sim::SceneConfig;
+
+#[derive(clap::Args)]
+pub struct EnsembleArgs {
+    /// Scene file (TOML).
+    scene: PathBuf,
+    /// Number of experiments M (indices 0..M).
+    #[arg(long)]
+    experiments: u64,
+    /// Ensemble folder: rerunning the same command resumes it.
+    #[arg(long)]
+    out: PathBuf,
+    /// Run only the experiments i with i mod N == K (default: SLURM_ARRAY_TASK_ID /
+    /// SLURM_ARRAY_TASK_COUNT when set, else all).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Experiments run in parallel (default: the number of cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Backend and preset (same as --set backend.kind=... / backend.preset=...).
+    #[arg(long)]
+    backend: Option<String>,
+    #[arg(long)]
+    preset: Option<String>,
+    /// Override any scene value (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Print one JSON object with the counts.
+    #[arg(long)]
+    json: bool,
+}
+
+fn shard_from(a: &EnsembleArgs) -> Result<Shard> {
+    if let Some(s) = &a.shard {
+        return Shard::parse(s).map_err(anyhow::Error::msg);
+    }
+    match (
+        std::env::var("SLURM_ARRAY_TASK_ID"),
+        std::env::var("SLURM_ARRAY_TASK_COUNT"),
+    ) {
+        (Ok(k), Ok(n)) => Shard::parse(&format!("{k}/{n}"))
+            .map_err(|e| anyhow::anyhow!("from SLURM_ARRAY_TASK_ID/COUNT: {e}")),
+        _ => Ok(Shard { k: 0, n: 1 }),
+    }
+}
+
+pub fn ensemble(a: EnsembleArgs) -> Result<()> {
+    if a.experiments == 0 {
+        bail!("--experiments = 0 is out of range: allowed at least 1");
+    }
+    let mut sets = Vec::new();
+    if let Some(b) = &a.backend {
+        sets.push(format!("backend.kind=\"{b}\""));
+    }
+    if let Some(p) = &a.preset {
+        sets.push(format!("backend.preset=\"{p}\""));
+    }
+    sets.extend(a.sets.iter().cloned());
+    let cfg = SceneConfig::load(&a.scene, &sets)?;
+    let shard = shard_from(&a)?;
+    let threads = a.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    if threads == 0 {
+        bail!("--threads = 0 is out of range: allowed at least 1");
+    }
+    let mine = (0..a.experiments)
+        .filter(|i| i % shard.n == shard.k)
+        .count() as u64;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(mine);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "[{bar:30}] {pos}/{len} experiments, {per_sec}, {eta} left {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let start = Instant::now();
+    let log = Mutex::new((Instant::now(), 0u64));
+    let progress = |i: u64, o: &Outcome| {
+        if let Some(b) = &bar {
+            b.inc(1);
+            if let Outcome::Failed(r) = o {
+                b.println(format!("mesogeo: failed: {r}"));
+            }
+            return;
+        }
+        let Ok(mut g) = log.lock() else { return };
+        g.1 += 1;
+        if let Outcome::Failed(r) = o {
+            eprintln!("mesogeo: failed: {r}");
+        }
+        if g.0.elapsed() >= Duration::from_secs(2) || g.1 == mine {
+            g.0 = Instant::now();
+            let el = start.elapsed().as_secs_f64();
+            let rate = g.1 as f64 / el.max(1e-9);
+            eprintln!(
+                "mesogeo: {}/{mine} experiments (last {i}), {rate:.2}/s, ~{:.0} s left",
+                g.1,
+                (mine - g.1) as f64 / rate.max(1e-9)
+            );
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")?;
+    let res = pool.install(|| run_ensemble(&a.out, &cfg, a.experiments, shard, &progress))?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let done = res.iter().filter(|r| r.1 == Outcome::Done).count();
+    let skipped = res.iter().filter(|r| r.1 == Outcome::Skipped).count();
+    let failed: Vec<u64> = res
+        .iter()
+        .filter(|r| matches!(r.1, Outcome::Failed(_)))
+        .map(|r| r.0)
+        .collect();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "out": a.out.display().to_string(), "shard": format!("{}/{}", shard.k, shard.n),
+                "done": done, "skipped": skipped, "failed": failed,
+                "wall_time": start.elapsed().as_secs_f64(),
+            })
+        );
+    } else {
+        println!(
+            "shard {}/{}: {done} run, {skipped} already complete, {} failed in {:.1} s; parts in {}",
+            shard.k,
+            shard.n,
+            failed.len(),
+            start.elapsed().as_secs_f64(),
+            a.out.join("parts").display()
+        );
+    }
+    if !failed.is_empty() {
+        bail!(
+            "{} experiments failed (reasons in {}); rerun to retry them",
+            failed.len(),
+            a.out.join("failed").display()
+        );
+    }
+    Ok(())
+}

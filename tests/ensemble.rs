@@ -1,0 +1,179 @@
+//! `mesogeo ensemble`: sharded equals unsharded, a SIGKILL mid-run resumes cleanly.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use polars::prelude::*;
+
+const SCENE: &str = r#"
+[scene]
+name = "ens"
+seed = 3
+[particles]
+count = 120
+diameter = 0.01
+dispersion = 0.05
+density = 2600.0
+youngs_modulus = 1.0e10
+friction_angle = 0.5235987755982988
+[domain]
+width = 0.1
+[settle]
+max_sim_time = 8.0
+[[control_points]]
+name = "C"
+x = 0.0
+depth = 0.04
+area = 2.5e-5
+"#;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mesogeo"))
+}
+
+fn ensemble(scene: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .args(["ensemble", scene, "--experiments", "6", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("runs")
+}
+
+fn read(p: &Path) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(p).unwrap())
+        .finish()
+        .unwrap()
+}
+
+fn parts(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir.join("parts"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn shards_together_give_exactly_the_unsharded_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let s = scene.display().to_string();
+    let (a, b) = (tmp.path().join("all"), tmp.path().join("sharded"));
+    assert!(ensemble(&s, &a, &["--threads", "2"]).status.success());
+    for k in 0..3 {
+        let o = ensemble(&s, &b, &["--shard", &format!("{k}/3"), "--threads", "1"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let names = parts(&a);
+    assert_eq!(
+        names,
+        (0..6).map(|i| format!("e{i:06}")).collect::<Vec<_>>()
+    );
+    assert_eq!(parts(&b), names);
+    for n in &names {
+        for f in ["particles.parquet", "contacts.parquet", "samples.parquet"] {
+            let (x, y) = (
+                read(&a.join("parts").join(n).join(f)),
+                read(&b.join("parts").join(n).join(f)),
+            );
+            assert!(
+                x.equals(&y),
+                "{n}/{f} differs between sharded and unsharded"
+            );
+        }
+    }
+    // SLURM's array variables select the shard when --shard is absent.
+    let c = tmp.path().join("slurm");
+    let o = bin()
+        .args(["ensemble", &s, "--experiments", "6", "--out"])
+        .arg(&c)
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(
+        parts(&c),
+        vec!["e000001".to_string(), "e000004".to_string()]
+    );
+    // Another scene in the same folder is refused.
+    let o = ensemble(&s, &a, &["--set", "particles.count=121"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another ensemble"));
+}
+
+#[test]
+fn a_killed_ensemble_resumes_without_torn_or_duplicated_parts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    // Bigger experiments, so that the kill lands mid-run.
+    std::fs::write(
+        &scene,
+        SCENE
+            .replace("count = 120", "count = 400")
+            .replace("width = 0.1", "width = 0.2"),
+    )
+    .unwrap();
+    let s = scene.display().to_string();
+    let out = tmp.path().join("e");
+    let mut child = bin()
+        .args([
+            "ensemble",
+            &s,
+            "--experiments",
+            "6",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while !out.join("parts/e000000/summary.parquet").exists() {
+        assert!(t.elapsed() < Duration::from_secs(120), "no part appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(150));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let first = std::fs::metadata(out.join("parts/e000000/summary.parquet"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let before = parts(&out);
+    assert!(before.len() < 7, "{before:?}");
+    // Every part under a final name is complete.
+    for n in before.iter().filter(|n| !n.starts_with('.')) {
+        assert!(
+            out.join("parts").join(n).join("summary.parquet").exists(),
+            "{n} torn"
+        );
+    }
+    let o = ensemble(&s, &out, &["--threads", "2", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["skipped"].as_u64().unwrap() >= 1);
+    assert_eq!(
+        parts(&out),
+        (0..6).map(|i| format!("e{i:06}")).collect::<Vec<_>>(),
+        "exactly 0..5, no temporary folder left"
+    );
+    for i in 0..6u64 {
+        let df = read(&out.join(format!("parts/e{i:06}/summary.parquet")));
+        assert_eq!(df.height(), 1);
+        let e = df.column("experiment").unwrap().u64().unwrap().get(0);
+        assert_eq!(e, Some(i));
+    }
+    // The part finished before the kill was not redone.
+    let again = std::fs::metadata(out.join("parts/e000000/summary.parquet"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(first, again);
+}
