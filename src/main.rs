@@ -35,6 +35,8 @@ enum Verb {
     Theory(stats_cli::TheoryArgs),
     /// Exact tails of the total load of N grains (sum of N exponentials).
     Reliability(stats_cli::ReliabilityArgs),
+    /// Write a run folder's packing as VTK files for ParaView.
+    Export(ExportArgs),
     /// Fit a distribution to a Parquet column and test the fit.
     Fit(stats_cli::FitArgs),
     /// Compare the samples of a folder of experiments with theory (comparison.parquet).
@@ -63,6 +65,44 @@ struct RunArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write disks.vtp and contacts.vtp (VTK PolyData, for ParaView).
+    #[arg(long)]
+    vtk: bool,
+}
+
+#[derive(clap::Args)]
+struct ExportArgs {
+    /// A run folder (or an ensemble part) holding particles/contacts/stress.parquet.
+    dir: PathBuf,
+    /// Write disks.vtp and contacts.vtp into the folder.
+    #[arg(long)]
+    vtk: bool,
+}
+
+fn export(a: ExportArgs) -> Result<()> {
+    if !a.vtk {
+        anyhow::bail!("export needs a format: --vtk");
+    }
+    let (disks, contacts, stresses) = mesogeo::geo_io::read_run(&a.dir)?;
+    write_vtk(&a.dir, &disks, &contacts, stresses.as_deref())?;
+    println!(
+        "wrote {0}/disks.vtp ({1} disks) and {0}/contacts.vtp ({2} contacts)",
+        a.dir.display(),
+        disks.len(),
+        contacts.len()
+    );
+    Ok(())
+}
+
+fn write_vtk(
+    dir: &std::path::Path,
+    disks: &[mesogeo::geo_core::Disk],
+    contacts: &[mesogeo::geo_core::Contact],
+    stresses: Option<&[mesogeo::geo_stress::ExtensiveStress]>,
+) -> Result<()> {
+    mesogeo::geo_io::write_disks_vtp(&dir.join("disks.vtp"), disks, stresses)?;
+    mesogeo::geo_io::write_contacts_vtp(&dir.join("contacts.vtp"), disks, contacts)?;
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -92,6 +132,7 @@ fn main() -> ExitCode {
         Verb::Theory(a) => stats_cli::theory(a),
         Verb::Reliability(a) => stats_cli::reliability(a),
         Verb::Fit(a) => stats_cli::fit(a),
+        Verb::Export(a) => export(a),
         Verb::Analyze(a) => stats_cli::analyze(a),
     };
     match res {
@@ -121,6 +162,10 @@ fn run(a: RunArgs) -> Result<()> {
     let e = res.with_context(|| format!("experiment with seed {seed}"))?;
     mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| format!("writing {}", a.out.display()))?;
+    if a.vtk {
+        let snap = &e.outcome.snapshot;
+        write_vtk(&a.out, &snap.disks, &snap.contacts, Some(&e.stresses))?;
+    }
     let s = &e.summary;
     if a.json {
         let mut v = serde_json::to_value(s).context("summary as JSON")?;

@@ -7,12 +7,16 @@
 //! presence marks a complete experiment.
 
 mod frames;
+mod read;
+mod vtk;
 mod write;
 
 pub use frames::{
     Summary, contacts_frame, particles_frame, profile_frame, samples_frame, stress_frame,
     summary_frame,
 };
+pub use read::read_run;
+pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
     ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,
     write_text_atomic,

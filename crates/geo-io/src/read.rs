@@ -1,0 +1,110 @@
+//! Reading a run folder back into plain structs (for `mesogeo export`).
+
+use std::path::Path;
+
+use geo_core::{Contact, Disk, Partner};
+use geo_stress::ExtensiveStress;
+use polars::prelude::*;
+
+use crate::IoError;
+use crate::write::read_parquet;
+
+fn col_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
+    let bad = |m: String| IoError::Parquet {
+        path: path.display().to_string(),
+        message: m,
+    };
+    let c = df
+        .column(name)
+        .map_err(|_| bad(format!("no column {name:?}")))?
+        .cast(&DataType::Float64)
+        .map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    let ca = c.f64().map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    ca.iter()
+        .enumerate()
+        .map(|(k, v)| v.ok_or_else(|| bad(format!("column {name:?} has a null at row {k}"))))
+        .collect()
+}
+
+/// The disks, contacts and (when `stress.parquet` exists) stresses of a `mesogeo run` folder.
+#[allow(clippy::type_complexity)]
+pub fn read_run(
+    dir: &Path,
+) -> Result<(Vec<Disk>, Vec<Contact>, Option<Vec<ExtensiveStress>>), IoError> {
+    let pp = dir.join("particles.parquet");
+    let p = read_parquet(&pp)?;
+    let f = |n: &str| col_f64(&p, n, &pp);
+    let (id, x, z, r, m, vx, vz, w) = (
+        f("id")?,
+        f("x")?,
+        f("z")?,
+        f("radius")?,
+        f("mass")?,
+        f("vx")?,
+        f("vz")?,
+        f("omega")?,
+    );
+    let disks: Vec<Disk> = (0..id.len())
+        .map(|k| Disk {
+            id: id[k] as u32,
+            x: x[k],
+            z: z[k],
+            radius: r[k],
+            mass: m[k],
+            vx: vx[k],
+            vz: vz[k],
+            omega: w[k],
+        })
+        .collect();
+    let cp = dir.join("contacts.parquet");
+    let c = read_parquet(&cp)?;
+    let g = |n: &str| col_f64(&c, n, &cp);
+    let (ci, cj, px, pz, nx, nz, fnv, ft, ov) = (
+        g("i")?,
+        g("j")?,
+        g("px")?,
+        g("pz")?,
+        g("nx")?,
+        g("nz")?,
+        g("fn")?,
+        g("ft")?,
+        g("overlap")?,
+    );
+    let mut contacts = Vec::with_capacity(ci.len());
+    for k in 0..ci.len() {
+        let j = Partner::from_code(cj[k] as i64).ok_or_else(|| IoError::Parquet {
+            path: cp.display().to_string(),
+            message: format!("row {k}: j = {} is no disk id nor boundary code", cj[k]),
+        })?;
+        contacts.push(Contact {
+            i: ci[k] as u32,
+            j,
+            px: px[k],
+            pz: pz[k],
+            nx: nx[k],
+            nz: nz[k],
+            fn_: fnv[k],
+            ft: ft[k],
+            overlap: ov[k],
+        });
+    }
+    let sp = dir.join("stress.parquet");
+    let stresses = if sp.exists() {
+        let s = read_parquet(&sp)?;
+        let h = |n: &str| col_f64(&s, n, &sp);
+        let (a, b, cc, d) = (h("sxx")?, h("szz")?, h("sxz")?, h("szx")?);
+        Some(
+            (0..a.len())
+                .map(|k| ExtensiveStress {
+                    sxx: a[k],
+                    szz: b[k],
+                    sxz: cc[k],
+                    szx: d[k],
+                })
+                .collect(),
+        )
+    } else {
+        None
+    };
+    Ok((disks, contacts, stresses))
+}
