@@ -12,5 +12,6 @@ pub use geo_stress;
 
 pub mod ensemble;
 mod experiment;
+pub mod tradeoff;
 
 pub use experiment::{Experiment, ExperimentError, run_experiment, write_experiment};

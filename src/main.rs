@@ -35,6 +35,8 @@ enum Verb {
     Theory(stats_cli::TheoryArgs),
     /// Exact tails of the total load of N grains (sum of N exponentials).
     Reliability(stats_cli::ReliabilityArgs),
+    /// Benchmarks: `mesogeo bench tradeoff` measures the speed/accuracy trade.
+    Bench(BenchArgs),
     /// Write a run folder's packing as VTK files for ParaView.
     Export(ExportArgs),
     /// Fit a distribution to a Parquet column and test the fit.
@@ -68,6 +70,78 @@ struct RunArgs {
     /// Also write disks.vtp and contacts.vtp (VTK PolyData, for ParaView).
     #[arg(long)]
     vtk: bool,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// What to measure: tradeoff.
+    what: String,
+    /// A small scene (200 disks, one seed, E = 1e8 Pa for the DEM): about a minute.
+    #[arg(long)]
+    quick: bool,
+    /// Scene to pour (default: examples/case1_gravity.toml with 400 disks in 0.2 m).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Seeds (default 1).
+    #[arg(long, value_delimiter = ',')]
+    seeds: Option<Vec<u64>>,
+    /// Folder for tradeoff.parquet.
+    #[arg(long, default_value = "tradeoff")]
+    out: PathBuf,
+    /// Override any scene value (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    #[arg(long)]
+    json: bool,
+}
+
+const CASE1: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
+
+fn bench(a: BenchArgs) -> Result<()> {
+    if a.what != "tradeoff" {
+        anyhow::bail!("bench {:?}: allowed tradeoff", a.what);
+    }
+    let mut sets: Vec<String> = if a.quick {
+        vec![
+            "particles.count=200".into(),
+            "domain.width=0.15".into(),
+            "particles.youngs_modulus=1e8".into(),
+        ]
+    } else {
+        vec!["particles.count=400".into(), "domain.width=0.2".into()]
+    };
+    sets.push("control_points=[]".into());
+    sets.extend(a.sets.iter().cloned());
+    let path = a.scene.clone().unwrap_or_else(|| PathBuf::from(CASE1));
+    let cfg = SceneConfig::load(&path, &sets)?;
+    let seeds = a
+        .seeds
+        .clone()
+        .unwrap_or_else(|| vec![1]);
+    let combos = [
+        ("rapier", "fast"),
+        ("rapier", "balanced"),
+        ("rapier", "accurate"),
+        ("dem", "fast"),
+        ("dem", "balanced"),
+        ("dem", "accurate"),
+    ];
+    let rows = mesogeo::tradeoff::tradeoff(&cfg, &combos, &seeds, &mut |b, p, s| {
+        eprintln!("mesogeo: bench tradeoff: {b} / {p}, seed {s}");
+    })?;
+    let mut df = mesogeo::tradeoff::frame(&rows)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    mesogeo::geo_io::write_parquet_atomic(&mut df, &a.out.join("tradeoff.parquet"))?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({"rows": rows, "particles": cfg.particles.count, "seeds": seeds})
+        );
+    } else {
+        println!("{}", mesogeo::tradeoff::markdown(&rows));
+        println!("wrote {}", a.out.join("tradeoff.parquet").display());
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -133,6 +207,7 @@ fn main() -> ExitCode {
         Verb::Reliability(a) => stats_cli::reliability(a),
         Verb::Fit(a) => stats_cli::fit(a),
         Verb::Export(a) => export(a),
+        Verb::Bench(a) => bench(a),
         Verb::Analyze(a) => stats_cli::analyze(a),
     };
     match res {

@@ -429,3 +429,52 @@ fn analyze_compares_a_small_ensemble_with_theory() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("different scenes"));
 }
+
+#[test]
+fn bench_tradeoff_reports_every_backend_and_preset() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("t").display().to_string();
+    let v = json_of(&[
+        "bench",
+        "tradeoff",
+        "--quick",
+        "--set",
+        "particles.count=60",
+        "--set",
+        "domain.width=0.08",
+        "--out",
+        &out,
+        "--json",
+    ]);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    let names: Vec<(String, String)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r["backend"].as_str().unwrap().to_string(),
+                r["preset"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert!(names.contains(&("rapier".into(), "fast".into())));
+    assert!(names.contains(&("dem".into(), "accurate".into())));
+    for r in rows {
+        for k in [
+            "wall_time",
+            "steps",
+            "floor_err",
+            "unbalanced_err",
+            "overlap_err",
+            "porosity_err",
+            "k0_err",
+            "szz_ks_err",
+        ] {
+            assert!(r[k].is_number(), "{k} in {r}");
+        }
+        assert!(r["floor_err"].as_f64().unwrap() < 0.01, "{r}");
+    }
+    // The reference row is the last: zero distance to itself.
+    assert_eq!(rows[5]["szz_ks_err"].as_f64(), Some(0.0));
+    assert!(std::path::Path::new(&out).join("tradeoff.parquet").exists());
+}

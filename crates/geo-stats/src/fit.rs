@@ -552,3 +552,41 @@ mod tests {
         assert!(Model::fit(Family::Normal, &[2.0, 2.0]).is_err());
     }
 }
+
+/// The two-sample Kolmogorov-Smirnov statistic sup |F_a - F_b| (the distance between two
+/// empirical distributions).
+pub fn ks_two_sample(a: &[f64], b: &[f64]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return f64::NAN;
+    }
+    let mut x = a.to_vec();
+    let mut y = b.to_vec();
+    x.sort_by(f64::total_cmp);
+    y.sort_by(f64::total_cmp);
+    let (na, nb) = (x.len() as f64, y.len() as f64);
+    let (mut i, mut j, mut d) = (0usize, 0usize, 0.0f64);
+    while i < x.len() && j < y.len() {
+        let v = x[i].min(y[j]);
+        while i < x.len() && x[i] <= v {
+            i += 1;
+        }
+        while j < y.len() && y[j] <= v {
+            j += 1;
+        }
+        d = d.max((i as f64 / na - j as f64 / nb).abs());
+    }
+    d
+}
+
+#[cfg(test)]
+mod two_sample_tests {
+    use super::*;
+
+    #[test]
+    fn two_sample_statistic() {
+        let a: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        assert_eq!(ks_two_sample(&a, &a), 0.0);
+        let b: Vec<f64> = (50..150).map(|i| i as f64).collect();
+        assert!((ks_two_sample(&a, &b) - 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,228 @@
+//! `mesogeo bench tradeoff`: what each backend and preset costs and what it changes.
+//!
+//! The same packings (same scene, same seeds) are poured on every backend and preset. Per
+//! row: wall time per experiment, steps, and errors (names ending in `_err`):
+//! - `floor_err` = |floor reaction / weight - 1|;
+//! - `unbalanced_err`: the unbalanced force ratio at rest;
+//! - `overlap_err`: mean overlap over the mean radius;
+//! - `sigma_err` = |mean sigma_zz over gamma z - 1| in the slabs within 15 % of H of mid-depth;
+//! - `porosity_err`, `k0_err`: absolute differences from the reference row (the most
+//!   accurate: dem / accurate);
+//! - `szz_ks_err`: the two-sample KS distance between the S_zz of the disks of the mid-depth
+//!   band and the reference row's.
+
+use geo_sim::SceneConfig;
+use geo_stats::fit::ks_two_sample;
+
+use crate::run_experiment;
+
+/// One row of the table, averaged over the seeds.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Row {
+    pub backend: String,
+    pub preset: String,
+    pub experiments: usize,
+    pub wall_time: f64,
+    pub steps: f64,
+    pub sim_time: f64,
+    pub floor_err: f64,
+    pub unbalanced_err: f64,
+    pub overlap_err: f64,
+    pub sigma_err: f64,
+    pub porosity: f64,
+    pub k0: f64,
+    pub porosity_err: f64,
+    pub k0_err: f64,
+    pub szz_ks_err: f64,
+}
+
+struct Raw {
+    wall: f64,
+    steps: f64,
+    sim: f64,
+    floor: f64,
+    unbalanced: f64,
+    overlap: f64,
+    sigma: f64,
+    porosity: f64,
+    k0: f64,
+    szz: Vec<f64>,
+}
+
+fn one(cfg: &SceneConfig, seed: u64) -> Result<Raw, crate::ExperimentError> {
+    let e = run_experiment(cfg, 0, seed, &mut |_| {})?;
+    let s = &e.summary;
+    let h = e.packing.height;
+    let gamma = (1.0 - e.packing.porosity) * cfg.particles.density * cfg.gravity.g;
+    let (num, den) = e
+        .profile
+        .iter()
+        .filter(|sl| (sl.depth - 0.5 * h).abs() < 0.15 * h)
+        .fold((0.0, 0.0), |(a, b), sl| {
+            (a + sl.stress.szz, b + gamma * sl.depth)
+        });
+    let szz: Vec<f64> = e
+        .depth
+        .iter()
+        .zip(&e.stresses)
+        .filter(|(d, _)| (**d - 0.5 * h).abs() < 0.15 * h)
+        .map(|(_, t)| t.szz)
+        .collect();
+    Ok(Raw {
+        wall: s.wall_time,
+        steps: s.steps as f64,
+        sim: s.sim_time,
+        floor: (s.floor_reaction_over_weight - 1.0).abs(),
+        unbalanced: s.unbalanced_force_ratio,
+        overlap: 2.0 * s.mean_overlap_over_d,
+        sigma: if den > 0.0 {
+            (num / den - 1.0).abs()
+        } else {
+            f64::NAN
+        },
+        porosity: s.porosity,
+        k0: s.k0,
+        szz,
+    })
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+/// Runs every (backend, preset) of `combos` on `base` for `seeds`; the last combination is
+/// the reference.
+pub fn tradeoff(
+    base: &SceneConfig,
+    combos: &[(&str, &str)],
+    seeds: &[u64],
+    progress: &mut dyn FnMut(&str, &str, u64),
+) -> Result<Vec<Row>, crate::ExperimentError> {
+    let mut raws = Vec::new();
+    for (backend, preset) in combos {
+        let mut cfg = base.clone();
+        cfg.backend.kind = match *backend {
+            "dem" => geo_sim::config::BackendKind::Dem,
+            _ => geo_sim::config::BackendKind::Rapier,
+        };
+        cfg.backend.preset = match *preset {
+            "balanced" => geo_sim::config::Preset::Balanced,
+            "accurate" => geo_sim::config::Preset::Accurate,
+            _ => geo_sim::config::Preset::Fast,
+        };
+        let mut rs = Vec::new();
+        for &seed in seeds {
+            progress(backend, preset, seed);
+            rs.push(one(&cfg, seed)?);
+        }
+        raws.push(rs);
+    }
+    let reference = raws.last().map(|r| {
+        (
+            mean(r.iter().map(|x| x.porosity)),
+            mean(r.iter().map(|x| x.k0)),
+            r.iter()
+                .flat_map(|x| x.szz.iter().copied())
+                .collect::<Vec<f64>>(),
+        )
+    });
+    Ok(combos
+        .iter()
+        .zip(&raws)
+        .map(|((backend, preset), rs)| {
+            let por = mean(rs.iter().map(|x| x.porosity));
+            let k0 = mean(rs.iter().map(|x| x.k0));
+            let szz: Vec<f64> = rs.iter().flat_map(|x| x.szz.iter().copied()).collect();
+            let (rp, rk, rs_ref) = reference.clone().unwrap_or((por, k0, szz.clone()));
+            Row {
+                backend: backend.to_string(),
+                preset: preset.to_string(),
+                experiments: rs.len(),
+                wall_time: mean(rs.iter().map(|x| x.wall)),
+                steps: mean(rs.iter().map(|x| x.steps)),
+                sim_time: mean(rs.iter().map(|x| x.sim)),
+                floor_err: mean(rs.iter().map(|x| x.floor)),
+                unbalanced_err: mean(rs.iter().map(|x| x.unbalanced)),
+                overlap_err: mean(rs.iter().map(|x| x.overlap)),
+                sigma_err: mean(rs.iter().map(|x| x.sigma)),
+                porosity: por,
+                k0,
+                porosity_err: (por - rp).abs(),
+                k0_err: (k0 - rk).abs(),
+                szz_ks_err: ks_two_sample(&szz, &rs_ref),
+            }
+        })
+        .collect())
+}
+
+/// The rows as a DataFrame (`tradeoff.parquet`).
+pub fn frame(rows: &[Row]) -> Result<polars::prelude::DataFrame, geo_io::IoError> {
+    use polars::prelude::*;
+    let f = |name: &str, g: fn(&Row) -> f64| {
+        Column::from(Series::new(
+            name.into(),
+            rows.iter().map(g).collect::<Vec<f64>>(),
+        ))
+    };
+    let cols = vec![
+        Column::from(Series::new(
+            "backend".into(),
+            rows.iter().map(|r| r.backend.as_str()).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "preset".into(),
+            rows.iter().map(|r| r.preset.as_str()).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "experiments".into(),
+            rows.iter()
+                .map(|r| r.experiments as u64)
+                .collect::<Vec<_>>(),
+        )),
+        f("wall_time", |r| r.wall_time),
+        f("steps", |r| r.steps),
+        f("sim_time", |r| r.sim_time),
+        f("floor_err", |r| r.floor_err),
+        f("unbalanced_err", |r| r.unbalanced_err),
+        f("overlap_err", |r| r.overlap_err),
+        f("sigma_err", |r| r.sigma_err),
+        f("porosity", |r| r.porosity),
+        f("k0", |r| r.k0),
+        f("porosity_err", |r| r.porosity_err),
+        f("k0_err", |r| r.k0_err),
+        f("szz_ks_err", |r| r.szz_ks_err),
+    ];
+    DataFrame::new(rows.len(), cols).map_err(|e| geo_io::IoError::Frame {
+        table: "tradeoff",
+        message: e.to_string(),
+    })
+}
+
+/// The rows as a Markdown table.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| backend | preset | wall_time s | steps | floor_err | unbalanced_err | overlap_err | \
+         sigma_err | porosity | porosity_err | k0 | k0_err | szz_ks_err |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.2} | {:.0} | {:.2e} | {:.2e} | {:.2e} | {:.3} | {:.4} | {:.4} | {:.3} | {:.3} | {:.3} |\n",
+            r.backend,
+            r.preset,
+            r.wall_time,
+            r.steps,
+            r.floor_err,
+            r.unbalanced_err,
+            r.overlap_err,
+            r.sigma_err,
+            r.porosity,
+            r.porosity_err,
+            r.k0,
+            r.k0_err,
+            r.szz_ks_err
+        ));
+    }
+    s
+}
