@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
 use mesogeo::ensemble::{Outcome, Shard, run_ensemble};
-use mesogeo::geo_sim::SceneConfig;
 
 #[derive(clap::Args)]
 pub struct EnsembleArgs {
@@ -26,14 +25,8 @@ pub struct EnsembleArgs {
     /// Experiments run in parallel (default: the number of cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Backend and preset (same as --set backend.kind=... / backend.preset=...).
-    #[arg(long)]
-    backend: Option<String>,
-    #[arg(long)]
-    preset: Option<String>,
-    /// Override any scene value (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
+    #[command(flatten)]
+    scene_args: crate::SceneArgs,
     /// Print one JSON object with the counts.
     #[arg(long)]
     json: bool,
@@ -57,15 +50,7 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
     if a.experiments == 0 {
         bail!("--experiments = 0 is out of range: allowed at least 1");
     }
-    let mut sets = Vec::new();
-    if let Some(b) = &a.backend {
-        sets.push(format!("backend.kind=\"{b}\""));
-    }
-    if let Some(p) = &a.preset {
-        sets.push(format!("backend.preset=\"{p}\""));
-    }
-    sets.extend(a.sets.iter().cloned());
-    let cfg = SceneConfig::load(&a.scene, &sets)?;
+    let cfg = a.scene_args.load(&a.scene)?;
     let shard = shard_from(&a)?;
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()

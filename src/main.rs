@@ -25,8 +25,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Verb {
-    /// Pour and settle one experiment; write particles, contacts, stress and summary Parquet
-    /// files into --out.
+    /// Pour and settle one experiment; write its Parquet files (particles, contacts, stress,
+    /// samples, profile, summary) and scene.toml into --out.
     Run(RunArgs),
     /// Run M experiments of a scene in parallel into a resumable folder (--shard K/N).
     Ensemble(ensemble_cli::EnsembleArgs),
@@ -55,15 +55,8 @@ struct RunArgs {
     /// Seed of the pour (default: the scene's scene.seed).
     #[arg(long)]
     seed: Option<u64>,
-    /// Backend: rapier (same as --set backend.kind=...).
-    #[arg(long)]
-    backend: Option<String>,
-    /// Fidelity preset: fast, balanced, accurate (same as --set backend.preset=...).
-    #[arg(long)]
-    preset: Option<String>,
-    /// Override any scene value: --set particles.count=500 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
+    #[command(flatten)]
+    scene_args: SceneArgs,
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -114,10 +107,7 @@ fn bench(a: BenchArgs) -> Result<()> {
     sets.extend(a.sets.iter().cloned());
     let path = a.scene.clone().unwrap_or_else(|| PathBuf::from(CASE1));
     let cfg = SceneConfig::load(&path, &sets)?;
-    let seeds = a
-        .seeds
-        .clone()
-        .unwrap_or_else(|| vec![1]);
+    let seeds = a.seeds.clone().unwrap_or_else(|| vec![1]);
     let combos = [
         ("rapier", "fast"),
         ("rapier", "balanced"),
@@ -179,6 +169,35 @@ fn write_vtk(
     Ok(())
 }
 
+/// How a scene file is read: the overrides every simulating verb takes.
+#[derive(clap::Args)]
+pub struct SceneArgs {
+    /// Backend: rapier or dem (same as --set backend.kind=...).
+    #[arg(long)]
+    backend: Option<String>,
+    /// Fidelity preset: fast, balanced, accurate (same as --set backend.preset=...).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Override any scene value: --set particles.count=500 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+impl SceneArgs {
+    /// Loads and validates `path` with these overrides.
+    pub fn load(&self, path: &std::path::Path) -> Result<SceneConfig> {
+        let mut sets = Vec::new();
+        if let Some(b) = &self.backend {
+            sets.push(format!("backend.kind=\"{b}\""));
+        }
+        if let Some(p) = &self.preset {
+            sets.push(format!("backend.preset=\"{p}\""));
+        }
+        sets.extend(self.sets.iter().cloned());
+        Ok(SceneConfig::load(path, &sets)?)
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -221,15 +240,7 @@ fn main() -> ExitCode {
 }
 
 fn run(a: RunArgs) -> Result<()> {
-    let mut sets = Vec::new();
-    if let Some(b) = &a.backend {
-        sets.push(format!("backend.kind=\"{b}\""));
-    }
-    if let Some(p) = &a.preset {
-        sets.push(format!("backend.preset=\"{p}\""));
-    }
-    sets.extend(a.sets.iter().cloned());
-    let cfg = SceneConfig::load(&a.scene, &sets)?;
+    let cfg = a.scene_args.load(&a.scene)?;
     let seed = a.seed.unwrap_or(cfg.scene.seed);
     let mut rep = Reporter::new(&cfg.settle);
     let res = mesogeo::run_experiment(&cfg, 0, seed, &mut |p| rep.progress(p));

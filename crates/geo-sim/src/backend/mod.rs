@@ -33,6 +33,29 @@ pub trait Backend: Send {
     fn settings(&self) -> Vec<(&'static str, f64)>;
 }
 
+/// Wraps a backend's disks and contacts into a snapshot with its metadata.
+pub(crate) fn snapshot_of(
+    b: &dyn Backend,
+    disks: Vec<Disk>,
+    contacts: Vec<geo_core::Contact>,
+    domain: geo_core::Domain,
+    gravity: f64,
+    seed: u64,
+) -> Snapshot {
+    Snapshot {
+        disks,
+        contacts,
+        domain,
+        gravity,
+        meta: geo_core::SnapshotMeta {
+            backend: b.name().into(),
+            seed,
+            steps: b.steps(),
+            sim_time: b.sim_time(),
+        },
+    }
+}
+
 /// Builds the configured backend around an initial cloud.
 pub fn build(
     cfg: &SceneConfig,

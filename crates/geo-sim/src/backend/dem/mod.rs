@@ -18,7 +18,7 @@
 pub mod law;
 pub mod neighbours;
 
-use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot, SnapshotMeta};
+use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot};
 use rayon::prelude::*;
 
 use self::law::{ContactForce, Law, damping_ratio, evaluate};
@@ -374,18 +374,7 @@ impl Backend for DemBackend {
             walls_of(i, &mut contacts);
         }
         contacts.sort_by_key(|c| (c.i, c.j.code()));
-        Snapshot {
-            disks,
-            contacts,
-            domain: self.domain,
-            gravity: self.gravity,
-            meta: SnapshotMeta {
-                backend: self.name().into(),
-                seed: self.seed,
-                steps: self.steps,
-                sim_time: self.sim_time(),
-            },
-        }
+        super::snapshot_of(self, disks, contacts, self.domain, self.gravity, self.seed)
     }
 
     fn settings(&self) -> Vec<(&'static str, f64)> {

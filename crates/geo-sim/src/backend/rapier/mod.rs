@@ -16,7 +16,7 @@
 
 pub mod tuning;
 
-use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot, SnapshotMeta};
+use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot};
 use rapier2d_f64::prelude::*;
 
 use self::tuning::RapierTuning;
@@ -311,18 +311,7 @@ impl Backend for RapierBackend {
     fn snapshot(&self) -> Snapshot {
         let disks = self.disks();
         let contacts = self.contacts(&disks);
-        Snapshot {
-            disks,
-            contacts,
-            domain: self.domain,
-            gravity: self.gravity,
-            meta: SnapshotMeta {
-                backend: self.name().into(),
-                seed: self.seed,
-                steps: self.steps,
-                sim_time: self.sim_time(),
-            },
-        }
+        super::snapshot_of(self, disks, contacts, self.domain, self.gravity, self.seed)
     }
 
     fn settings(&self) -> Vec<(&'static str, f64)> {
