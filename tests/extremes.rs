@@ -1,0 +1,83 @@
+//! Numerical stability at the extremes (issue "speed/accuracy"): every case ends either in a
+//! physically sound packing (floor carries the weight, finite numbers) or in a clear error
+//! naming the cause, never in NaN or a silent garbage result. Small packings, so that it is
+//! quick; the DEM runs at E = 1e7 Pa (explicit steps) except where E is the extreme itself.
+
+mod common;
+
+use common::{no_progress, small_scene};
+use mesogeo::geo_sim::scene::pour::pour;
+
+const CASES: &[(&str, &[&str])] = &[
+    ("soft E = 1e6 Pa", &["particles.youngs_modulus=1e6"]),
+    (
+        "stiff E = 1e11 Pa (rapier only)",
+        &["particles.youngs_modulus=1e11"],
+    ),
+    ("frictionless", &["particles.friction_angle=0.0"]),
+    ("mu = 10", &["particles.friction_angle=1.4711276743037347"]),
+    ("monodisperse", &["particles.dispersion=0.0"]),
+    ("N = 1", &["particles.count=1"]),
+    ("N = 2", &["particles.count=2"]),
+    ("column three diameters wide", &["domain.width=0.03"]),
+    ("very heavy grains", &["particles.density=1e5"]),
+    ("very light grains", &["particles.density=1.0"]),
+    (
+        "box much wider than tall",
+        &["domain.width=1.0", "particles.count=100"],
+    ),
+    (
+        "box much taller than wide",
+        &["domain.width=0.02", "particles.count=200"],
+    ),
+];
+
+#[test]
+fn every_extreme_ends_sound_or_with_a_clear_error() {
+    for kind in ["rapier", "dem"] {
+        for (name, sets) in CASES {
+            let stiff = sets.iter().any(|s| s.contains("1e11"));
+            if kind == "dem" && stiff {
+                continue; // 5 s simulated at dt = 6e-7 s: the bench's job, not a test's.
+            }
+            let mut o: Vec<String> = vec![format!("backend.kind=\"{kind}\"")];
+            if kind == "dem" && !sets.iter().any(|s| s.contains("youngs")) {
+                o.push("particles.youngs_modulus=1e7".into());
+            }
+            if kind == "dem" && *name == "very light grains" {
+                // Its critical step is 50 times shorter: cap the run, expect the clear error.
+                o.push("settle.max_sim_time=0.5".into());
+            }
+            o.extend(sets.iter().map(|s| s.to_string()));
+            let refs: Vec<&str> = o.iter().map(String::as_str).collect();
+            let cfg = small_scene(60, 0.08, &refs);
+            match pour(&cfg, 1, &mut no_progress()) {
+                Ok(out) => {
+                    let s = &out.snapshot;
+                    assert!(s.is_finite(), "{kind} / {name}: non-finite numbers");
+                    let r = s.floor_reaction() / s.weight();
+                    assert!(
+                        (r - 1.0).abs() < 0.01,
+                        "{kind} / {name}: floor / weight {r}"
+                    );
+                    for d in &s.disks {
+                        assert!(
+                            d.z > 0.0 && d.x.abs() < 0.5 * s.domain.width,
+                            "{kind} / {name}: disk {} left the box",
+                            d.id
+                        );
+                    }
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    // Only the DEM's very light grains are allowed to need more time.
+                    assert!(
+                        kind == "dem" && *name == "very light grains",
+                        "{kind} / {name}: {msg}"
+                    );
+                    assert!(msg.contains("did not settle"), "{kind} / {name}: {msg}");
+                }
+            }
+        }
+    }
+}
