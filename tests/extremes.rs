@@ -81,3 +81,35 @@ fn every_extreme_ends_sound_or_with_a_clear_error() {
         }
     }
 }
+
+/// The DEM at 0.5x and 1x its critical step (2x is refused when configured): the step at the
+/// limit blows up and is reported with the step where it did; half of it either settles or
+/// says it did not, naming the time step as a cause.
+#[test]
+fn dem_near_the_critical_step_is_caught() {
+    let at = |safety: &str| {
+        let cfg = small_scene(
+            60,
+            0.08,
+            &[
+                "backend.kind=\"dem\"",
+                "particles.youngs_modulus=1e7",
+                &format!("backend.safety_factor={safety}"),
+                "settle.max_sim_time=1.0",
+            ],
+        );
+        pour(&cfg, 1, &mut no_progress())
+    };
+    let e = at("1.0").unwrap_err().to_string();
+    assert!(e.contains("blow-up") && e.contains("at step"), "{e}");
+    match at("0.5") {
+        Ok(out) => assert!(out.snapshot.is_finite()),
+        Err(e) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("did not settle") && m.contains("time step"),
+                "{m}"
+            );
+        }
+    }
+}

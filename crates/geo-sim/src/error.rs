@@ -26,7 +26,8 @@ pub enum SimError {
         "did not settle: after {sim_time:.3} s simulated ({steps} steps) the unbalanced force \
          ratio is {unbalanced:.3e} (limit {unbalanced_limit:.3e}), the kinetic energy ratio \
          {kinetic:.3e} (limit {kinetic_limit:.3e}) and the net force ratio {net:.3e} (limit \
-         {net_limit:.3e}); raise settle.max_sim_time or loosen the criteria"
+         {net_limit:.3e}); raise settle.max_sim_time, loosen the criteria, or lower the time step \
+         (a step near the stability limit keeps contacts jittering)"
     )]
     DidNotSettle {
         sim_time: f64,
