@@ -14,6 +14,18 @@ impl Domain {
     pub fn right(&self) -> f64 {
         0.5 * self.width
     }
+
+    /// The unit normal from a disk centre `c` towards the box boundary `b`, and the distance
+    /// from `c` to it (the overlap of a disk of radius r is r - distance; the contact point
+    /// is c + distance n). None for the footing, which is not a wall of the box.
+    pub fn towards(&self, b: Boundary, c: [f64; 2]) -> Option<([f64; 2], f64)> {
+        match b {
+            Boundary::Floor => Some(([0.0, -1.0], c[1])),
+            Boundary::LeftWall => Some(([-1.0, 0.0], c[0] - self.left())),
+            Boundary::RightWall => Some(([1.0, 0.0], self.right() - c[0])),
+            Boundary::Footing => None,
+        }
+    }
 }
 
 /// Where a snapshot came from.

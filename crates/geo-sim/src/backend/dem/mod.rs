@@ -205,7 +205,7 @@ impl DemBackend {
             tq[j] += r[j] * c.ft;
         }
         // Walls, per disk (independent: parallel and deterministic).
-        let (left, right) = (self.domain.left(), self.domain.right());
+        let domain = self.domain;
         let wall_f: Vec<([f64; 2], f64)> = self
             .walls
             .par_iter_mut()
@@ -215,10 +215,13 @@ impl DemBackend {
                 let mut fsum = [0.0; 2];
                 let mut tsum = 0.0;
                 for (k, b) in WALLS.iter().enumerate() {
-                    let (nrm, gap, mu) = match b {
-                        Boundary::Floor => ([0.0, -1.0], x[i][1], law.mu_floor),
-                        Boundary::LeftWall => ([-1.0, 0.0], x[i][0] - left, law.mu_wall),
-                        _ => ([1.0, 0.0], right - x[i][0], law.mu_wall),
+                    let Some((nrm, gap)) = domain.towards(*b, x[i]) else {
+                        continue;
+                    };
+                    let mu = if *b == Boundary::Floor {
+                        law.mu_floor
+                    } else {
+                        law.mu_wall
                     };
                     let overlap = r[i] - gap;
                     let w = &mut ws[k];
@@ -328,10 +331,8 @@ impl Backend for DemBackend {
                     continue;
                 }
                 let a = self.x[i];
-                let (nx, nz, gap) = match b {
-                    Boundary::Floor => (0.0, -1.0, a[1]),
-                    Boundary::LeftWall => (-1.0, 0.0, a[0] - self.domain.left()),
-                    _ => (1.0, 0.0, self.domain.right() - a[0]),
+                let Some(([nx, nz], gap)) = self.domain.towards(*b, a) else {
+                    continue;
                 };
                 contacts.push(Contact {
                     i: i as u32,

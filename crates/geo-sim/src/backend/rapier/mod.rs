@@ -255,12 +255,7 @@ fn geometric_contact(
             (nx, nz, overlap, a.x + s * nx, a.z + s * nz)
         }
         Partner::Boundary(b) => {
-            let (nx, nz, gap) = match b {
-                Boundary::Floor => (0.0, -1.0, a.z),
-                Boundary::LeftWall => (-1.0, 0.0, a.x - domain.left()),
-                Boundary::RightWall => (1.0, 0.0, domain.right() - a.x),
-                Boundary::Footing => return None,
-            };
+            let ([nx, nz], gap) = domain.towards(b, [a.x, a.z])?;
             let overlap = a.radius - gap;
             // On the wall surface.
             (nx, nz, overlap, a.x + gap * nx, a.z + gap * nz)
