@@ -56,9 +56,9 @@ pub fn run_experiment(
     let outcome = pour(cfg, seed, observer)?;
     let s = &outcome.snapshot;
     let d = cfg.particles.diameter;
-    let packing = measure_packing(s, d);
-    let stresses = particle_stresses(s);
     let envelope = Envelope::of(s, d);
+    let packing = measure_packing(s, &envelope, d);
+    let stresses = particle_stresses(s);
     let kind = match cfg.stress.cells {
         CellsKind::Voronoi => CellKind::Voronoi,
         CellsKind::Radical => CellKind::Radical,

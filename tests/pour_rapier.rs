@@ -62,7 +62,8 @@ fn settled_pile_carries_its_weight_on_the_floor() {
     }
     assert!(worst < 0.1, "worst per-disk imbalance {worst}");
     // Loose-packed height of a 2D random pile: porosity well inside 0.1..0.3.
-    let m = mesogeo::geo_stress::measure_packing(s, 0.01);
+    let env = mesogeo::geo_stress::Envelope::of(s, 0.01);
+    let m = mesogeo::geo_stress::measure_packing(s, &env, 0.01);
     assert!(
         m.porosity > 0.1 && m.porosity < 0.3,
         "porosity {}",

@@ -7,6 +7,8 @@
 
 use geo_core::Snapshot;
 
+use crate::surface::Envelope;
+
 /// Bulk measures of one packing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PackingMeasures {
@@ -23,10 +25,11 @@ pub struct PackingMeasures {
     pub coordination: f64,
 }
 
-/// Measures `s`; `diameter` is the mean diameter D, m, used as the column width.
-pub fn measure_packing(s: &Snapshot, diameter: f64) -> PackingMeasures {
+/// Measures `s` under its surface `envelope` (`Envelope::of`, built once per snapshot and
+/// shared with the cells); `diameter` is the mean diameter D, m, the unit of the overlaps.
+pub fn measure_packing(s: &Snapshot, envelope: &Envelope, diameter: f64) -> PackingMeasures {
     let width = s.domain.width;
-    let height = crate::surface::Envelope::of(s, diameter).mean_height();
+    let height = envelope.mean_height();
     let solid: f64 = s.disks.iter().map(|d| d.area()).sum();
     let porosity = if height > 0.0 {
         1.0 - solid / (width * height)
