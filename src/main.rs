@@ -108,17 +108,10 @@ fn bench(a: BenchArgs) -> Result<()> {
     let path = a.scene.clone().unwrap_or_else(|| PathBuf::from(CASE1));
     let cfg = SceneConfig::load(&path, &sets)?;
     let seeds = a.seeds.clone().unwrap_or_else(|| vec![1]);
-    let combos = [
-        ("rapier", "fast"),
-        ("rapier", "balanced"),
-        ("rapier", "accurate"),
-        ("dem", "fast"),
-        ("dem", "balanced"),
-        ("dem", "accurate"),
-    ];
-    let rows = mesogeo::tradeoff::tradeoff(&cfg, &combos, &seeds, &mut |b, p, s| {
-        eprintln!("mesogeo: bench tradeoff: {b} / {p}, seed {s}");
-    })?;
+    let rows =
+        mesogeo::tradeoff::tradeoff(&cfg, &mesogeo::tradeoff::ALL, &seeds, &mut |b, p, s| {
+            eprintln!("mesogeo: bench tradeoff: {b} / {p}, seed {s}");
+        })?;
     let mut df = mesogeo::tradeoff::frame(&rows)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     mesogeo::geo_io::write_parquet_atomic(&mut df, &a.out.join("tradeoff.parquet"))?;

@@ -12,6 +12,7 @@
 //!   band and the reference row's.
 
 use geo_sim::SceneConfig;
+use geo_sim::config::{BackendKind, Preset};
 use geo_stats::fit::ks_two_sample;
 
 use crate::run_experiment;
@@ -91,29 +92,32 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
+/// Every backend with every preset, the most accurate last (the reference row).
+pub const ALL: [(BackendKind, Preset); 6] = [
+    (BackendKind::Rapier, Preset::Fast),
+    (BackendKind::Rapier, Preset::Balanced),
+    (BackendKind::Rapier, Preset::Accurate),
+    (BackendKind::Dem, Preset::Fast),
+    (BackendKind::Dem, Preset::Balanced),
+    (BackendKind::Dem, Preset::Accurate),
+];
+
 /// Runs every (backend, preset) of `combos` on `base` for `seeds`; the last combination is
 /// the reference.
 pub fn tradeoff(
     base: &SceneConfig,
-    combos: &[(&str, &str)],
+    combos: &[(BackendKind, Preset)],
     seeds: &[u64],
     progress: &mut dyn FnMut(&str, &str, u64),
 ) -> Result<Vec<Row>, crate::ExperimentError> {
     let mut raws = Vec::new();
-    for (backend, preset) in combos {
+    for &(kind, preset) in combos {
         let mut cfg = base.clone();
-        cfg.backend.kind = match *backend {
-            "dem" => geo_sim::config::BackendKind::Dem,
-            _ => geo_sim::config::BackendKind::Rapier,
-        };
-        cfg.backend.preset = match *preset {
-            "balanced" => geo_sim::config::Preset::Balanced,
-            "accurate" => geo_sim::config::Preset::Accurate,
-            _ => geo_sim::config::Preset::Fast,
-        };
+        cfg.backend.kind = kind;
+        cfg.backend.preset = preset;
         let mut rs = Vec::new();
         for &seed in seeds {
-            progress(backend, preset, seed);
+            progress(kind.name(), preset.name(), seed);
             rs.push(one(&cfg, seed)?);
         }
         raws.push(rs);
@@ -130,14 +134,14 @@ pub fn tradeoff(
     Ok(combos
         .iter()
         .zip(&raws)
-        .map(|((backend, preset), rs)| {
+        .map(|((kind, preset), rs)| {
             let por = mean(rs.iter().map(|x| x.porosity));
             let k0 = mean(rs.iter().map(|x| x.k0));
             let szz: Vec<f64> = rs.iter().flat_map(|x| x.szz.iter().copied()).collect();
             let (rp, rk, rs_ref) = reference.clone().unwrap_or((por, k0, szz.clone()));
             Row {
-                backend: backend.to_string(),
-                preset: preset.to_string(),
+                backend: kind.name().to_string(),
+                preset: preset.name().to_string(),
                 experiments: rs.len(),
                 wall_time: mean(rs.iter().map(|x| x.wall)),
                 steps: mean(rs.iter().map(|x| x.steps)),
