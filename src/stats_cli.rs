@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use mesogeo::geo_stats::fit::{Family, FitOptions, fit_report};
 use mesogeo::geo_stats::{reliability, theory};
-use polars::prelude::{BooleanChunked, DataFrame, DataType};
+use polars::prelude::BooleanChunked;
 use serde_json::json;
 
 #[derive(clap::Args)]
@@ -144,28 +144,6 @@ pub struct FitArgs {
     json: bool,
 }
 
-fn column_values(df: &DataFrame, name: &str, path: &str) -> Result<Vec<f64>> {
-    let c = df.column(name).map_err(|_| {
-        let names: Vec<String> = df
-            .get_column_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        anyhow::anyhow!(
-            "{path} has no column {name:?} (columns: {})",
-            names.join(", ")
-        )
-    })?;
-    let c = c
-        .cast(&DataType::Float64)
-        .with_context(|| format!("column {name:?} is not numeric"))?;
-    let ca = c.f64().with_context(|| format!("column {name:?}"))?;
-    ca.iter()
-        .enumerate()
-        .map(|(k, v)| v.ok_or_else(|| anyhow::anyhow!("column {name:?} has a null at row {k}")))
-        .collect()
-}
-
 pub fn fit(a: FitArgs) -> Result<()> {
     let Some(family) = Family::parse(&a.dist) else {
         bail!(
@@ -188,7 +166,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
             bail!("{path}: no row with point = {point:?}");
         }
     }
-    let x = column_values(&df, &a.column, &path)?;
+    let x = mesogeo::geo_io::column_f64(&df, &a.column, &a.file)?;
     let r = fit_report(
         family,
         &x,

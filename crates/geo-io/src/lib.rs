@@ -15,7 +15,7 @@ pub use frames::{
     Summary, contacts_frame, particles_frame, profile_frame, samples_frame, stress_frame,
     summary_frame,
 };
-pub use read::read_run;
+pub use read::{column_f64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
     ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,
@@ -34,6 +34,8 @@ pub enum IoError {
     },
     #[error("{path}: not a readable Parquet file: {message}")]
     Parquet { path: String, message: String },
+    #[error("{path}: {message}")]
+    Column { path: String, message: String },
     #[error("building table {table}: {message}")]
     Frame {
         table: &'static str,

@@ -9,14 +9,26 @@ use polars::prelude::*;
 use crate::IoError;
 use crate::write::read_parquet;
 
-fn col_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
-    let bad = |m: String| IoError::Parquet {
+/// Column `name` of `df` (read from `path`) as f64 values; a missing column (the error lists
+/// the columns there are), a non-numeric one or a null is an error naming the file.
+pub fn column_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
+    let bad = |m: String| IoError::Column {
         path: path.display().to_string(),
         message: m,
     };
     let c = df
         .column(name)
-        .map_err(|_| bad(format!("no column {name:?}")))?
+        .map_err(|_| {
+            let names: Vec<String> = df
+                .get_column_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            bad(format!(
+                "no column {name:?} (columns: {})",
+                names.join(", ")
+            ))
+        })?
         .cast(&DataType::Float64)
         .map_err(|e| bad(format!("column {name:?}: {e}")))?;
     let ca = c.f64().map_err(|e| bad(format!("column {name:?}: {e}")))?;
@@ -33,7 +45,7 @@ pub fn read_run(
 ) -> Result<(Vec<Disk>, Vec<Contact>, Option<Vec<ExtensiveStress>>), IoError> {
     let pp = dir.join("particles.parquet");
     let p = read_parquet(&pp)?;
-    let f = |n: &str| col_f64(&p, n, &pp);
+    let f = |n: &str| column_f64(&p, n, &pp);
     let (id, x, z, r, m, vx, vz, w) = (
         f("id")?,
         f("x")?,
@@ -58,7 +70,7 @@ pub fn read_run(
         .collect();
     let cp = dir.join("contacts.parquet");
     let c = read_parquet(&cp)?;
-    let g = |n: &str| col_f64(&c, n, &cp);
+    let g = |n: &str| column_f64(&c, n, &cp);
     let (ci, cj, px, pz, nx, nz, fnv, ft, ov) = (
         g("i")?,
         g("j")?,
@@ -91,7 +103,7 @@ pub fn read_run(
     let sp = dir.join("stress.parquet");
     let stresses = if sp.exists() {
         let s = read_parquet(&sp)?;
-        let h = |n: &str| col_f64(&s, n, &sp);
+        let h = |n: &str| column_f64(&s, n, &sp);
         let (a, b, cc, d) = (h("sxx")?, h("szz")?, h("sxz")?, h("szx")?);
         Some(
             (0..a.len())
