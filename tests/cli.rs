@@ -1,32 +1,17 @@
 //! The `mesogeo` binary: bad input fails with the field named and no output; a good run
 //! writes Parquet files that polars reads back with the documented columns.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 use polars::prelude::*;
 
-const SMALL: &str = r#"
-[scene]
-name = "cli"
-seed = 2
-[particles]
-count = 40
-diameter = 0.01
-dispersion = 0.05
-density = 2600.0
-youngs_modulus = 1.0e10
-friction_angle = 0.5235987755982988
-[domain]
-width = 0.08
-[settle]
-max_sim_time = 8.0
-[[control_points]]
-name = "C"
-x = 0.0
-depth = 0.02
-area = 2.5e-5
-"#;
+/// The test scene: 40 disks in a 0.08 m box, one control point.
+fn scene_text() -> String {
+    common::scene_toml("cli", 2, 40, 0.08) + &common::control_point(0.02)
+}
 
 fn mesogeo(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_mesogeo"))
@@ -44,7 +29,7 @@ fn scene_file(dir: &Path, text: &str) -> String {
 #[test]
 fn bad_input_names_the_field_and_leaves_no_output() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = scene_file(tmp.path(), SMALL);
+    let scene = scene_file(tmp.path(), &scene_text());
     let out = tmp.path().join("out");
     let out_s = out.display().to_string();
     let cases: &[(&[&str], &str)] = &[
@@ -87,7 +72,7 @@ fn bad_input_names_the_field_and_leaves_no_output() {
 #[test]
 fn run_writes_parquet_that_polars_reads_back() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = scene_file(tmp.path(), SMALL);
+    let scene = scene_file(tmp.path(), &scene_text());
     let out = tmp.path().join("run");
     let o = mesogeo(&["run", &scene, "--out", &out.display().to_string(), "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -378,7 +363,7 @@ fn theory_reliability_and_fit_verbs() {
 #[test]
 fn analyze_compares_a_small_ensemble_with_theory() {
     let tmp = tempfile::tempdir().unwrap();
-    let scene = scene_file(tmp.path(), SMALL);
+    let scene = scene_file(tmp.path(), &scene_text());
     let ens = tmp.path().join("ens");
     for seed in 1..=4 {
         let out = ens.join(format!("e{seed}")).display().to_string();

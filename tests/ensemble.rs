@@ -1,32 +1,17 @@
 //! `mesogeo ensemble`: sharded equals unsharded, a SIGKILL mid-run resumes cleanly.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use polars::prelude::*;
 
-const SCENE: &str = r#"
-[scene]
-name = "ens"
-seed = 3
-[particles]
-count = 120
-diameter = 0.01
-dispersion = 0.05
-density = 2600.0
-youngs_modulus = 1.0e10
-friction_angle = 0.5235987755982988
-[domain]
-width = 0.1
-[settle]
-max_sim_time = 8.0
-[[control_points]]
-name = "C"
-x = 0.0
-depth = 0.04
-area = 2.5e-5
-"#;
+/// The test scene: 120 disks in a 0.1 m box, one control point.
+fn scene_text() -> String {
+    common::scene_toml("ens", 3, 120, 0.1) + &common::control_point(0.04)
+}
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_mesogeo"))
@@ -60,7 +45,7 @@ fn parts(dir: &Path) -> Vec<String> {
 fn shards_together_give_exactly_the_unsharded_result() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("s.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    std::fs::write(&scene, scene_text()).unwrap();
     let s = scene.display().to_string();
     let (a, b) = (tmp.path().join("all"), tmp.path().join("sharded"));
     assert!(ensemble(&s, &a, &["--threads", "2"]).status.success());
@@ -111,13 +96,8 @@ fn a_killed_ensemble_resumes_without_torn_or_duplicated_parts() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("s.toml");
     // Bigger experiments, so that the kill lands mid-run.
-    std::fs::write(
-        &scene,
-        SCENE
-            .replace("count = 120", "count = 400")
-            .replace("width = 0.1", "width = 0.2"),
-    )
-    .unwrap();
+    let text = common::scene_toml("ens", 3, 400, 0.2) + &common::control_point(0.04);
+    std::fs::write(&scene, text).unwrap();
     let s = scene.display().to_string();
     let out = tmp.path().join("e");
     let mut child = bin()

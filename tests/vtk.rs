@@ -2,21 +2,16 @@
 //! implementation. `.ci/run` installs the `vtk` wheel; outside CI the test is skipped with a
 //! message when it is missing.
 
+mod common;
+
 use std::process::Command;
 
 use polars::prelude::*;
 
-const SCENE: &str = r#"
-[particles]
-count = 60
-diameter = 0.01
-dispersion = 0.05
-density = 2600.0
-youngs_modulus = 1.0e10
-friction_angle = 0.5235987755982988
-[domain]
-width = 0.1
-"#;
+/// The test scene: 60 disks in a 0.1 m box.
+fn scene_text() -> String {
+    common::scene_toml("vtk", 1, 60, 0.1)
+}
 
 const CHECK: &str = r#"
 import sys, vtk
@@ -60,7 +55,7 @@ fn vtk_files_read_back_in_vtk() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("s.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    std::fs::write(&scene, scene_text()).unwrap();
     let out = tmp.path().join("run");
     let o = Command::new(env!("CARGO_BIN_EXE_mesogeo"))
         .arg("run")

@@ -3,13 +3,14 @@
 
 use mesogeo::geo_sim::SceneConfig;
 
-/// The Case 1 grains in a narrow box: `n` disks, `width` m wide, with extra overrides.
-pub fn small_scene(n: u32, width: f64, extra: &[&str]) -> SceneConfig {
-    let text = format!(
+/// Scene-file text of the Case 1 grains in a narrow box: `n` disks, `width` m wide.
+/// Append `[[control_points]]` or other groups to it as needed.
+pub fn scene_toml(name: &str, seed: u64, n: u32, width: f64) -> String {
+    format!(
         r#"
         [scene]
-        name = "test"
-        seed = 11
+        name = "{name}"
+        seed = {seed}
         [particles]
         count = {n}
         diameter = 0.01
@@ -22,7 +23,17 @@ pub fn small_scene(n: u32, width: f64, extra: &[&str]) -> SceneConfig {
         [settle]
         max_sim_time = 8.0
         "#
-    );
+    )
+}
+
+/// A `[[control_points]]` group: point "C" at mid-width, `depth` m down, V^c = 2.5e-5 m^2.
+pub fn control_point(depth: f64) -> String {
+    format!("\n[[control_points]]\nname = \"C\"\nx = 0.0\ndepth = {depth}\narea = 2.5e-5\n")
+}
+
+/// `scene_toml` parsed, with extra overrides.
+pub fn small_scene(n: u32, width: f64, extra: &[&str]) -> SceneConfig {
+    let text = scene_toml("test", 11, n, width);
     let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
     SceneConfig::from_toml_str(&text, "test scene", &o).expect("valid test scene")
 }
