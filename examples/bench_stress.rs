@@ -22,6 +22,7 @@ fn tile(s: &Snapshot, copies: usize) -> Snapshot {
         disks: Vec::new(),
         contacts: Vec::new(),
         domain: Domain { width: w },
+        footing: None,
         gravity: s.gravity,
         meta: s.meta.clone(),
     };

@@ -2,13 +2,20 @@
 
 use std::path::Path;
 
+use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
 use geo_sim::config::CellsKind;
+use geo_sim::scene::footing::{FootingOutcome, footing};
 use geo_sim::scene::pour::{PourOutcome, pour};
 use geo_sim::{Progress, SceneConfig, SimError};
+use geo_stats::theory::unit_weight;
 use geo_stress::{
-    CellKind, ControlPointSpec, Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample,
-    Slab, Tessellation, depth_profile, gravity_regression, measure_packing, particle_stresses,
+    CellKind, Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab, Tessellation,
+    depth_profile, gravity_regression, measure_packing, particle_stresses,
+};
+
+use crate::points::{
+    FootingInputs, PointComparison, TheoryInputs, compare_points, resolve_control_points,
 };
 use thiserror::Error;
 
@@ -26,6 +33,7 @@ pub enum ExperimentError {
 #[derive(Debug, Clone)]
 pub struct Experiment {
     pub index: u64,
+    /// The final state (in Case 2: loaded by the footing and at rest).
     pub outcome: PourOutcome,
     pub packing: PackingMeasures,
     pub stresses: Vec<ExtensiveStress>,
@@ -34,8 +42,26 @@ pub struct Experiment {
     pub cell_area: Vec<f64>,
     pub samples: Vec<Sample>,
     pub profile: Vec<Slab>,
+    /// Gravity regression and K0: of the final packing in Case 1, of the deposited packing
+    /// before the footing in Case 2 (the footing's load would bias the intercept H).
     pub gravity_fit: Option<GravityFit>,
+    pub k0: f64,
+    /// Homogenised stress at each control point beside the continuum.
+    pub points: Vec<PointComparison>,
+    pub footing: Option<FootingMeasures>,
     pub summary: Summary,
+}
+
+/// What the footing scene measured beyond a packing.
+#[derive(Debug, Clone)]
+pub struct FootingMeasures {
+    pub history: Vec<LoadRecord>,
+    /// Final, target and peak load, N/m; settlement, m; final footing geometry.
+    pub load: f64,
+    pub target_load: f64,
+    pub peak_load: f64,
+    pub settlement: f64,
+    pub geometry: Footing,
 }
 
 fn setting(o: &PourOutcome, name: &str) -> f64 {
@@ -46,47 +72,27 @@ fn setting(o: &PourOutcome, name: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Pours, settles and measures experiment `index` with `seed`.
-pub fn run_experiment(
-    cfg: &SceneConfig,
-    index: u64,
-    seed: u64,
-    observer: &mut dyn FnMut(&Progress),
-) -> Result<Experiment, ExperimentError> {
-    let outcome = pour(cfg, seed, observer)?;
-    let s = &outcome.snapshot;
-    let d = cfg.particles.diameter;
-    let envelope = Envelope::of(s, d);
-    let packing = measure_packing(s, &envelope, d);
-    let stresses = particle_stresses(s);
-    let kind = match cfg.stress.cells {
+fn cell_kind(cfg: &SceneConfig) -> CellKind {
+    match cfg.stress.cells {
         CellsKind::Voronoi => CellKind::Voronoi,
         CellsKind::Radical => CellKind::Radical,
-    };
-    let tess = Tessellation::new(s, kind, &envelope);
-    let depth: Vec<f64> = s
-        .disks
-        .iter()
-        .map(|p| envelope.height_at(p.x) - p.z)
-        .collect();
-    let cell_area: Vec<f64> = tess.cells.iter().map(|c| c.area).collect();
-    let specs: Vec<ControlPointSpec> = cfg
-        .control_points
-        .iter()
-        .map(|c| ControlPointSpec {
-            name: c.name.clone(),
-            x: c.x,
-            depth: c.depth,
-            area: c.area,
-        })
-        .collect();
-    let ids: Vec<u32> = s.disks.iter().map(|p| p.id).collect();
-    let samples = geo_stress::sample(&specs, &tess, &stresses, &envelope, &ids)?;
-    let h = envelope.mean_height();
+    }
+}
+
+/// The depth profile of a packing, its gravity regression (sigma_zz = gamma (H - z)) and
+/// the mean K0 over the regression's slabs.
+fn gravity_state(
+    cfg: &SceneConfig,
+    s: &Snapshot,
+    tess: &Tessellation,
+    stresses: &[ExtensiveStress],
+    h: f64,
+) -> (Vec<Slab>, Option<GravityFit>, f64) {
+    let d = cfg.particles.diameter;
     let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * s.domain.width);
     let profile = depth_profile(
-        &tess,
-        &stresses,
+        tess,
+        stresses,
         s.domain.left(),
         s.domain.right(),
         h,
@@ -99,16 +105,107 @@ pub fn run_experiment(
         .copied()
         .filter(|sl| sl.z_lo >= rm && sl.z_hi <= h - rm)
         .collect();
-    let gravity_fit = gravity_regression(&inner, cfg.particles.density, cfg.gravity.g);
+    let fit = gravity_regression(&inner, cfg.particles.density, cfg.gravity.g);
     let k0 = if inner.is_empty() {
         f64::NAN
     } else {
         inner.iter().map(|sl| sl.k0).sum::<f64>() / inner.len() as f64
     };
+    (profile, fit, k0)
+}
+
+/// Runs the scene's case: the pour (Case 1), or the pour then the footing (Case 2).
+fn simulate(
+    cfg: &SceneConfig,
+    seed: u64,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<(PourOutcome, Option<FootingOutcome>), SimError> {
+    if cfg.footing.is_none() {
+        return Ok((pour(cfg, seed, observer)?, None));
+    }
+    let f = footing(cfg, seed, observer)?;
+    let last = PourOutcome {
+        snapshot: f.snapshot.clone(),
+        balance: f.balance,
+        wall_time: f.wall_time,
+        settings: f.settings.clone(),
+    };
+    Ok((last, Some(f)))
+}
+
+/// Pours, settles (and loads, with a footing) and measures experiment `index` with `seed`.
+pub fn run_experiment(
+    cfg: &SceneConfig,
+    index: u64,
+    seed: u64,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<Experiment, ExperimentError> {
+    // Refuse unplaceable control points before minutes of physics.
+    let specs = resolve_control_points(cfg).map_err(SimError::from)?;
+    let (outcome, loaded) = simulate(cfg, seed, observer)?;
+    let s = &outcome.snapshot;
+    let d = cfg.particles.diameter;
+    let envelope = Envelope::of(s, d);
+    let packing = measure_packing(s, &envelope, d);
+    let stresses = particle_stresses(s);
+    let tess = Tessellation::new(s, cell_kind(cfg), &envelope);
+    let depth: Vec<f64> = s
+        .disks
+        .iter()
+        .map(|p| envelope.height_at(p.x) - p.z)
+        .collect();
+    let cell_area: Vec<f64> = tess.cells.iter().map(|c| c.area).collect();
+    let ids: Vec<u32> = s.disks.iter().map(|p| p.id).collect();
+    let samples = geo_stress::sample(&specs, &tess, &stresses, &envelope, &ids)?;
+    let h = envelope.mean_height();
+    let (profile, mut gravity_fit, mut k0) = gravity_state(cfg, s, &tess, &stresses, h);
+    if let Some(f) = &loaded {
+        let s0 = &f.deposited.snapshot;
+        let env0 = Envelope::of(s0, d);
+        let st0 = particle_stresses(s0);
+        let tess0 = Tessellation::new(s0, cell_kind(cfg), &env0);
+        (_, gravity_fit, k0) = gravity_state(cfg, s0, &tess0, &st0, env0.mean_height());
+    }
+    let gf = |f: fn(&GravityFit) -> f64| gravity_fit.as_ref().map_or(f64::NAN, f);
+    let footing = loaded.map(|f| FootingMeasures {
+        geometry: f.snapshot.footing.unwrap_or(Footing {
+            x: 0.0,
+            half_width: 0.0,
+            bottom: f.surface - f.settlement,
+            height: 0.0,
+        }),
+        history: f.history,
+        load: f.load,
+        target_load: f.target_load,
+        peak_load: f.peak_load,
+        settlement: f.settlement,
+    });
+    let inputs = TheoryInputs {
+        // Without a regression (too few slabs), the unit weight of the measured porosity.
+        gamma: gravity_fit.as_ref().map_or(
+            unit_weight(packing.porosity, cfg.particles.density, cfg.gravity.g),
+            |g| g.gamma,
+        ),
+        k0: if k0.is_finite() { k0 } else { 1.0 },
+        height: h,
+        footing: footing.as_ref().map(|f| FootingInputs {
+            x: f.geometry.x,
+            width: 2.0 * f.geometry.half_width,
+            pressure: f.load / (2.0 * f.geometry.half_width),
+            bottom: f.geometry.bottom,
+        }),
+    };
+    let points = compare_points(
+        &specs,
+        &tess,
+        &stresses,
+        &inputs,
+        cfg.stress.window_diameters * d,
+    );
     let (imb, norm) = stresses.iter().fold((0.0, 0.0), |(a, b), t| {
         (a + (t.sxz - t.szx).abs(), b + t.sxx.abs() + t.szz.abs())
     });
-    let gf = |f: fn(&GravityFit) -> f64| gravity_fit.as_ref().map_or(f64::NAN, f);
+    let ff = |g: fn(&FootingMeasures) -> f64| footing.as_ref().map_or(f64::NAN, g);
     let summary = Summary {
         experiment: index,
         seed,
@@ -139,6 +236,10 @@ pub fn run_experiment(
         k0,
         moment_imbalance: if norm > 0.0 { imb / norm } else { 0.0 },
         cell_area_ratio: tess.total_area() / (s.domain.width * h),
+        footing_load: ff(|f| f.load),
+        footing_target_load: ff(|f| f.target_load),
+        footing_peak_load: ff(|f| f.peak_load),
+        footing_settlement: ff(|f| f.settlement),
     };
     Ok(Experiment {
         index,
@@ -150,12 +251,15 @@ pub fn run_experiment(
         samples,
         profile,
         gravity_fit,
+        k0,
+        points,
+        footing,
         summary,
     })
 }
 
-/// Writes `particles`, `contacts`, `stress`, `samples`, `profile` and (last) `summary`
-/// Parquet files into `dir`.
+/// Writes `particles`, `contacts`, `stress`, `samples`, `profile`, `control`, with a footing
+/// `footing`, and (last) `summary` Parquet files into `dir`.
 pub fn write_experiment(
     dir: &Path,
     cfg: &SceneConfig,
@@ -181,11 +285,16 @@ pub fn write_experiment(
         ),
         ("samples", geo_io::samples_frame(e.index, &e.samples)?),
         ("profile", geo_io::profile_frame(e.index, &e.profile)?),
-        (
-            "summary",
-            geo_io::summary_frame(std::slice::from_ref(&e.summary))?,
-        ),
+        ("control", crate::points::control_frame(e.index, &e.points)?),
     ];
+    if let Some(f) = &e.footing {
+        tables.push(("footing", geo_io::footing_frame(e.index, &f.history)?));
+    }
+    // Last: a summary marks a complete experiment.
+    tables.push((
+        "summary",
+        geo_io::summary_frame(std::slice::from_ref(&e.summary))?,
+    ));
     geo_io::write_experiment(dir, &mut tables)?;
     Ok(())
 }

@@ -12,6 +12,9 @@ pub use geo_stress;
 
 pub mod ensemble;
 mod experiment;
+pub mod points;
 pub mod tradeoff;
 
-pub use experiment::{Experiment, ExperimentError, run_experiment, write_experiment};
+pub use experiment::{
+    Experiment, ExperimentError, FootingMeasures, run_experiment, write_experiment,
+};

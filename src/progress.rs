@@ -96,8 +96,11 @@ impl Reporter {
     pub fn progress(&mut self, p: &Progress) {
         let left = self.eta.update(p, &self.limits);
         let left = left.map_or("?".to_string(), |s| format!("~{s:.0}s"));
+        let load = p
+            .load_ratio
+            .map_or(String::new(), |r| format!(" footing load/target={r:.3}"));
         let msg = format!(
-            "t={:.3}s unbalanced={:.2e} ke={:.2e} net={:.2e} left {left}",
+            "t={:.3}s unbalanced={:.2e} ke={:.2e} net={:.2e}{load} left {left}",
             p.sim_time, p.unbalanced_force_ratio, p.kinetic_energy_ratio, p.net_force_ratio
         );
         match &self.bar {

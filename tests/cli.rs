@@ -47,6 +47,28 @@ fn bad_input_names_the_field_and_leaves_no_output() {
         (&["--preset", "turbo"], "turbo"),
         (&["--set", "particles"], "dotted.key=value"),
         (&["--set", "settle.max_sim_time=0.05"], "did not settle"),
+        (
+            &[
+                "--set",
+                "footing.width=0.2",
+                "--set",
+                "footing.pressure=1000.0",
+            ],
+            "footing.width",
+        ),
+        (
+            &[
+                "--set",
+                "footing.width=0.02",
+                "--set",
+                "footing.pressure=-1.0",
+            ],
+            "footing.pressure",
+        ),
+        (
+            &["--set", "control_points.0.ratio=2.0"],
+            "control_points[0].x",
+        ),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["run", &scene, "--out", &out_s];
@@ -197,7 +219,104 @@ fn shipped_example_scene_is_valid() {
     assert_eq!(cfg.particles.count, 5000);
     assert_eq!(cfg.particles.youngs_modulus, 1e10);
     assert_eq!(cfg.control_points.len(), 1);
-    assert_eq!(cfg.control_points[0].x, 0.0);
+    assert_eq!(cfg.control_points[0].x, Some(0.0));
+    let case2 = mesogeo::geo_sim::SceneConfig::load(
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/case2_footing.toml"
+        )),
+        &[],
+    )
+    .expect("case 2 parses");
+    let ft = case2.footing.as_ref().expect("a footing");
+    assert_eq!((ft.width, ft.pressure), (0.045, 44_400.0));
+    assert_eq!(case2.particles.friction_angle, 0.0);
+    assert_eq!(case2.control_points.len(), 3);
+}
+
+/// The footing scene writes its load history and the per-point comparison with theory, and
+/// the summary's footing columns.
+#[test]
+fn footing_run_writes_its_history_and_the_point_comparison() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = common::scene_toml("cli-footing", 5, 300, 0.2)
+        + "\n[footing]\nwidth = 0.04\npressure = 5000.0\n\
+           [[control_points]]\nname = \"O\"\nx = 0.0\ndepth = 0.04\narea = 2.5e-5\n\
+           [[control_points]]\nname = \"A\"\nratio = 1.0\nside = \"left\"\ndepth = 0.04\narea = 2.5e-5\n";
+    let scene = scene_file(tmp.path(), &text);
+    let out = tmp.path().join("run");
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &out.display().to_string(),
+        "--set",
+        "particles.friction_angle=0.0",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |name: &str| {
+        let f = std::fs::File::open(out.join(name)).unwrap();
+        ParquetReader::new(f).finish().unwrap()
+    };
+    let h = read("footing.parquet");
+    for c in [
+        "experiment",
+        "time",
+        "bottom",
+        "settlement",
+        "load",
+        "velocity",
+        "contacts",
+    ] {
+        assert!(h.column(c).is_ok(), "footing lacks {c}");
+    }
+    assert!(h.height() > 10);
+    let c = read("control.parquet");
+    assert_eq!(c.height(), 2);
+    for col in [
+        "point",
+        "x",
+        "depth",
+        "window",
+        "sxx",
+        "szz",
+        "sxz",
+        "s",
+        "rotation",
+        "theory_sxx",
+        "theory_szz",
+        "theory_sxz",
+        "theory_s",
+        "theory_rotation",
+    ] {
+        assert!(c.column(col).is_ok(), "control lacks {col}");
+    }
+    let x = c.column("x").unwrap().f64().unwrap();
+    assert!(x.get(1).unwrap() < 0.0, "A is left of the footing");
+    let s = read("summary.parquet");
+    let load = s
+        .column("footing_load")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .get(0)
+        .unwrap();
+    assert!((load / 200.0 - 1.0).abs() < 0.02, "load {load}");
+    assert!(
+        s.column("footing_settlement")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .get(0)
+            .unwrap()
+            > 0.0
+    );
+    let j = read("contacts.parquet");
+    let codes = j.column("j").unwrap().i64().unwrap();
+    assert!(
+        codes.iter().any(|j| j == Some(-4)),
+        "footing contacts have j = -4"
+    );
 }
 
 fn json_of(args: &[&str]) -> serde_json::Value {

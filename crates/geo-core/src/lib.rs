@@ -7,8 +7,10 @@
 
 mod contact;
 mod disk;
+mod footing;
 mod snapshot;
 
 pub use contact::{Boundary, Contact, Partner};
 pub use disk::Disk;
+pub use footing::{Footing, LoadRecord};
 pub use snapshot::{Domain, Snapshot, SnapshotMeta};

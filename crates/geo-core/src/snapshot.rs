@@ -1,4 +1,4 @@
-use crate::{Boundary, Contact, Disk, Partner};
+use crate::{Boundary, Contact, Disk, Footing, Partner};
 
 /// The box: floor at z = 0, walls at x = -width/2 and x = +width/2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +45,8 @@ pub struct Snapshot {
     pub disks: Vec<Disk>,
     pub contacts: Vec<Contact>,
     pub domain: Domain,
+    /// The strip footing, in the footing scene (its contacts have j = -4).
+    pub footing: Option<Footing>,
     /// Gravitational acceleration, m/s^2, acting along -z.
     pub gravity: f64,
     pub meta: SnapshotMeta,
@@ -64,6 +66,17 @@ impl Snapshot {
             .filter(|c| c.j == Partner::Boundary(Boundary::Floor))
             .map(|c| c.force_on_i()[1])
             .sum()
+    }
+
+    /// Vertical force the packing exerts on the footing, N/m (upward positive: the soil's
+    /// reaction, minus the sum of the z force on the disks at footing contacts).
+    pub fn footing_reaction(&self) -> f64 {
+        -self
+            .contacts
+            .iter()
+            .filter(|c| c.j == Partner::Boundary(Boundary::Footing))
+            .map(|c| c.force_on_i()[1])
+            .sum::<f64>()
     }
 
     /// Resultant force on every disk (contacts plus weight), N/m, indexed by disk position in

@@ -186,6 +186,12 @@ pub struct Summary {
     pub moment_imbalance: f64,
     /// Sum of cell areas over L H.
     pub cell_area_ratio: f64,
+    /// Footing scene (NaN in Case 1): final and target load 2 a p (N/m), the largest load
+    /// on the way (N/m), settlement below the first-contact height (m).
+    pub footing_load: f64,
+    pub footing_target_load: f64,
+    pub footing_peak_load: f64,
+    pub footing_settlement: f64,
 }
 
 /// `summary.parquet`, one row per experiment.
@@ -232,6 +238,33 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
             col("k0", f(|r| r.k0)),
             col("moment_imbalance", f(|r| r.moment_imbalance)),
             col("cell_area_ratio", f(|r| r.cell_area_ratio)),
+            col("footing_load", f(|r| r.footing_load)),
+            col("footing_target_load", f(|r| r.footing_target_load)),
+            col("footing_peak_load", f(|r| r.footing_peak_load)),
+            col("footing_settlement", f(|r| r.footing_settlement)),
+        ],
+    )
+}
+
+/// `footing.parquet` (footing scene): the load history, experiment, time (s since the
+/// footing was placed), bottom (m above the floor), settlement (m), load (N/m),
+/// velocity (m/s, negative down), contacts.
+pub fn footing_frame(experiment: u64, h: &[geo_core::LoadRecord]) -> Result<DataFrame, IoError> {
+    let f = |g: fn(&geo_core::LoadRecord) -> f64| h.iter().map(g).collect::<Vec<f64>>();
+    frame(
+        "footing",
+        h.len(),
+        vec![
+            col("experiment", vec![experiment; h.len()]),
+            col("time", f(|r| r.time)),
+            col("bottom", f(|r| r.bottom)),
+            col("settlement", f(|r| r.settlement)),
+            col("load", f(|r| r.load)),
+            col("velocity", f(|r| r.velocity)),
+            col(
+                "contacts",
+                h.iter().map(|r| r.contacts).collect::<Vec<u32>>(),
+            ),
         ],
     )
 }

@@ -12,8 +12,8 @@ mod vtk;
 mod write;
 
 pub use frames::{
-    Summary, contacts_frame, particles_frame, profile_frame, samples_frame, stress_frame,
-    summary_frame,
+    Summary, contacts_frame, footing_frame, particles_frame, profile_frame, samples_frame,
+    stress_frame, summary_frame,
 };
 pub use read::{column_f64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};

@@ -23,6 +23,9 @@ pub struct SceneConfig {
     pub pour: Pour,
     #[serde(default)]
     pub settle: Settle,
+    /// The strip footing of Case 2; absent in Case 1.
+    #[serde(default)]
+    pub footing: Option<FootingConfig>,
     #[serde(default)]
     pub control_points: Vec<ControlPoint>,
     #[serde(default)]
@@ -48,6 +51,14 @@ pub struct StressConfig {
     /// and below the surface (layering at the floor, roughness at the top).
     #[serde(default = "default_margin")]
     pub regression_margin_diameters: f64,
+    /// Side of the square window, in mean diameters, over which the stress at a control
+    /// point is homogenised for the comparison with the continuum (`control.parquet`).
+    #[serde(default = "default_window")]
+    pub window_diameters: f64,
+}
+
+fn default_window() -> f64 {
+    3.0
 }
 
 fn default_slab() -> f64 {
@@ -64,6 +75,7 @@ impl Default for StressConfig {
             slab_diameters: default_slab(),
             wall_margin_diameters: default_margin(),
             regression_margin_diameters: default_margin(),
+            window_diameters: default_window(),
         }
     }
 }
@@ -260,17 +272,100 @@ impl Default for Settle {
     }
 }
 
-/// A named point where the extensive stress is sampled.
+/// A named point where the extensive stress is sampled. Either `x` is given, or (footing
+/// scene only) `ratio` and `side`: the point then sits where the Flamant strip load raises
+/// sigma_zz to `ratio` times the gravity stress at that depth (Table 1 lost the
+/// coordinates of A and B; paper.md gives the ratios 2.15 and 0.65).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlPoint {
     pub name: String,
     /// Horizontal position, m, from the box centre.
-    pub x: f64,
+    #[serde(default)]
+    pub x: Option<f64>,
+    /// sigma_zz,p / sigma_zz,g that fixes x when `x` is absent.
+    #[serde(default)]
+    pub ratio: Option<f64>,
+    /// Which side of the footing a ratio point lies on.
+    #[serde(default)]
+    pub side: Option<Side>,
     /// Depth below the measured free surface H, m.
     pub depth: f64,
     /// Control volume V^c, m^2 (paper: 2.5e-5 ~ D^2/4).
     pub area: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// Case 2's rigid strip footing and its load servo (DESIGN.md's `[footing]` group: width,
+/// pressure, speed; the servo's numbers are an extension).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootingConfig {
+    /// Loaded width 2a, m.
+    pub width: f64,
+    /// Target surface load p, Pa: the servo holds the soil's reaction at 2 a p (N/m).
+    pub pressure: f64,
+    /// Top speed of the footing, m/s: its approach speed, never exceeded by the servo.
+    #[serde(default = "default_footing_speed")]
+    pub speed: f64,
+    /// Centre of the footing, m.
+    #[serde(default)]
+    pub x: f64,
+    /// Friction angle between footing and disks, rad. Default 0: a smooth base, the
+    /// Flamant problem's purely normal load.
+    #[serde(default)]
+    pub friction_angle: f64,
+    /// The load must settle within this relative error of 2 a p and never pass it by more.
+    #[serde(default = "default_load_tolerance")]
+    pub load_tolerance: f64,
+    /// Start gap between the footing and the highest disk under it, in mean diameters.
+    #[serde(default = "default_approach_gap")]
+    pub approach_gap: f64,
+    /// A settlement beyond this (m) means the footing punched through: an error.
+    /// Default: the footing width.
+    #[serde(default)]
+    pub max_settlement: Option<f64>,
+    /// Fraction of the servo's error corrected per step through the footing contacts'
+    /// stiffness (YADE's `stressDamping`): 0..1, lower is slower and calmer.
+    #[serde(default = "default_servo_gain")]
+    pub servo_gain: f64,
+    /// Porosity that places ratio control points (the theory's unit weight before any
+    /// packing exists). Default 0.15: paper.md's frictionless packing.
+    #[serde(default = "default_reference_porosity")]
+    pub reference_porosity: f64,
+}
+
+fn default_footing_speed() -> f64 {
+    0.01
+}
+fn default_load_tolerance() -> f64 {
+    0.02
+}
+fn default_approach_gap() -> f64 {
+    0.2
+}
+fn default_servo_gain() -> f64 {
+    0.5
+}
+fn default_reference_porosity() -> f64 {
+    0.15
+}
+
+impl FootingConfig {
+    /// Target load 2 a p, N/m.
+    pub fn target_load(&self) -> f64 {
+        self.width * self.pressure
+    }
+    /// Settlement past which the footing has punched through, m.
+    pub fn max_settlement(&self) -> f64 {
+        self.max_settlement.unwrap_or(self.width)
+    }
 }
 
 /// Which backend, and its numerical settings.
@@ -526,13 +621,46 @@ impl SceneConfig {
                 ));
             }
             let half = 0.5 * self.domain.width;
-            check(
-                &f("x"),
-                cp.x,
-                -half,
-                half,
-                &format!("inside the box, -{half} to {half} m"),
-            )?;
+            match (cp.x, cp.ratio, cp.side) {
+                (Some(x), None, None) => check(
+                    &f("x"),
+                    x,
+                    -half,
+                    half,
+                    &format!("inside the box, -{half} to {half} m"),
+                )?,
+                (None, Some(r), Some(_)) => {
+                    if self.footing.is_none() {
+                        return Err(out_of_range(
+                            &f("ratio"),
+                            r,
+                            "a ratio only with a [footing] group (else give x)",
+                        ));
+                    }
+                    check(&f("ratio"), r, 1e-6, 1e6, "1e-6 to 1e6")?;
+                }
+                (None, Some(r), None) => {
+                    return Err(out_of_range(
+                        &f("side"),
+                        format!("missing (ratio = {r})"),
+                        "\"left\" or \"right\" with a ratio",
+                    ));
+                }
+                (None, None, _) => {
+                    return Err(out_of_range(
+                        &f("x"),
+                        "missing",
+                        "x in m, or ratio and side (footing scene)",
+                    ));
+                }
+                (Some(x), _, _) => {
+                    return Err(out_of_range(
+                        &f("x"),
+                        x,
+                        "either x, or ratio and side, not both",
+                    ));
+                }
+            }
             check(
                 &f("depth"),
                 cp.depth,
@@ -541,6 +669,9 @@ impl SceneConfig {
                 "0 to 1e4 m below the surface",
             )?;
             check(&f("area"), cp.area, 1e-12, 1e4, "1e-12 to 1e4 m^2")?;
+        }
+        if let Some(ft) = &self.footing {
+            self.validate_footing(ft)?;
         }
         let st = &self.stress;
         check(
@@ -563,6 +694,13 @@ impl SceneConfig {
             0.0,
             1e4,
             "0 to 1e4",
+        )?;
+        check(
+            "stress.window_diameters",
+            st.window_diameters,
+            0.1,
+            1e4,
+            "0.1 to 1e4",
         )?;
         let b = &self.backend;
         if let Some(dt) = b.dt {
@@ -596,6 +734,67 @@ impl SceneConfig {
             check("backend.skin", k, 1e-3, 10.0, "1e-3 to 10 diameters")?;
         }
         Ok(())
+    }
+}
+
+impl SceneConfig {
+    fn validate_footing(&self, ft: &FootingConfig) -> Result<(), ConfigError> {
+        let w = self.domain.width;
+        check(
+            "footing.width",
+            ft.width,
+            1e-6,
+            w,
+            &format!("1e-6 m to the box width ({w} m)"),
+        )?;
+        let room = 0.5 * (w - ft.width);
+        check(
+            "footing.x",
+            ft.x,
+            -room,
+            room,
+            &format!("-{room} to {room} m (the footing inside the box)"),
+        )?;
+        check(
+            "footing.pressure",
+            ft.pressure,
+            1e-3,
+            1e12,
+            "1e-3 to 1e12 Pa",
+        )?;
+        check("footing.speed", ft.speed, 1e-9, 10.0, "1e-9 to 10 m/s")?;
+        check_half_open(
+            "footing.friction_angle",
+            ft.friction_angle,
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            "0 <= friction_angle < pi/2 rad",
+        )?;
+        check(
+            "footing.load_tolerance",
+            ft.load_tolerance,
+            1e-6,
+            0.5,
+            "1e-6 to 0.5",
+        )?;
+        check(
+            "footing.approach_gap",
+            ft.approach_gap,
+            0.0,
+            100.0,
+            "0 to 100 diameters",
+        )?;
+        if let Some(m) = ft.max_settlement {
+            check("footing.max_settlement", m, 1e-9, 1e4, "1e-9 to 1e4 m")?;
+        }
+        check("footing.servo_gain", ft.servo_gain, 1e-4, 1.0, "1e-4 to 1")?;
+        check_half_open(
+            "footing.reference_porosity",
+            ft.reference_porosity,
+            0.0,
+            1.0,
+            "0 <= reference_porosity < 1",
+        )
     }
 }
 

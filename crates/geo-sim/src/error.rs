@@ -47,4 +47,36 @@ pub enum SimError {
     },
     #[error("disk generation: {0}")]
     Generation(String),
+    #[error(
+        "footing punched through: settlement {settlement:.4e} m passed footing.max_settlement \
+         = {limit:.4e} m with the load at {load:.4e} of the target {target:.4e} N/m; the packing \
+         cannot carry footing.pressure (lower it, or widen the footing)"
+    )]
+    FootingPunched {
+        settlement: f64,
+        limit: f64,
+        load: f64,
+        target: f64,
+    },
+    #[error(
+        "footing reached the floor (its base {bottom:.4e} m above it) with the load at {load:.4e} \
+         of the target {target:.4e} N/m: the packing is too thin for footing.pressure"
+    )]
+    FootingOnFloor { bottom: f64, load: f64, target: f64 },
+    #[error(
+        "footing load not held: after {sim_time:.3} s simulated under the footing the load is \
+         {load:.4e} N/m against the target {target:.4e} (footing.load_tolerance {tolerance}) and the \
+         packing's unbalanced force ratio {unbalanced:.3e} (limit {unbalanced_limit:.3e}); raise \
+         settle.max_sim_time or lower footing.speed"
+    )]
+    FootingNotHeld {
+        sim_time: f64,
+        load: f64,
+        target: f64,
+        tolerance: f64,
+        unbalanced: f64,
+        unbalanced_limit: f64,
+    },
+    #[error("footing: {0}")]
+    Footing(String),
 }

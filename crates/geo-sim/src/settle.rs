@@ -25,6 +25,8 @@ pub struct Progress {
     pub net_force_ratio: f64,
     /// Wall time since the scene started, s.
     pub wall_time: f64,
+    /// Footing load over its target, while a footing is loading.
+    pub load_ratio: Option<f64>,
 }
 
 /// The state of the criterion at one check.
@@ -89,6 +91,11 @@ impl Watch {
         }
     }
 
+    /// Raises the bound by `work` J/m done on the disks from outside (a footing pushing).
+    pub fn allow(&mut self, work: f64) {
+        self.initial += work.max(0.0);
+    }
+
     pub fn check(&self, disks: &[Disk], step: u64, sim_time: f64) -> Result<(), SimError> {
         if let Some(d) = disks
             .iter()
@@ -147,6 +154,7 @@ pub fn settle(
             kinetic_energy_ratio: bal.kinetic_energy_ratio,
             net_force_ratio: bal.net_force_ratio,
             wall_time: start.elapsed().as_secs_f64(),
+            load_ratio: None,
         });
         held = if bal.holds(cfg) { held + 1 } else { 0 };
         if held >= cfg.settle.consecutive_checks {

@@ -68,6 +68,7 @@ mod tests {
             disks,
             contacts,
             domain: Domain { width: 1.0 },
+            footing: None,
             gravity: 0.0,
             meta: SnapshotMeta {
                 backend: "test".into(),

@@ -16,7 +16,8 @@ pub struct PackingMeasures {
     pub height: f64,
     /// Porosity n = 1 - solid area / (L H).
     pub porosity: f64,
-    /// Vertical floor reaction over the total weight.
+    /// Vertical floor reaction over the vertical load it carries: the total weight plus the
+    /// footing's load (Case 2).
     pub floor_reaction_over_weight: f64,
     /// Mean and largest overlap over the mean diameter, over force-carrying contacts.
     pub mean_overlap_over_d: f64,
@@ -61,7 +62,7 @@ pub fn measure_packing(s: &Snapshot, envelope: &Envelope, diameter: f64) -> Pack
         height,
         porosity,
         floor_reaction_over_weight: if weight > 0.0 {
-            s.floor_reaction() / weight
+            s.floor_reaction() / (weight + s.footing_reaction())
         } else {
             f64::NAN
         },

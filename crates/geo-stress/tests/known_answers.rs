@@ -65,6 +65,7 @@ fn hexagonal(cols: usize, rows: usize, r: f64, f: f64) -> Snapshot {
         disks,
         contacts,
         domain: Domain { width },
+        footing: None,
         gravity: 0.0,
         meta: meta(),
     }
@@ -141,6 +142,7 @@ fn jittered(n_cols: usize, n_rows: usize, seed: u64) -> Snapshot {
         disks,
         contacts: vec![],
         domain: Domain { width },
+        footing: None,
         gravity: 9.81,
         meta: meta(),
     }

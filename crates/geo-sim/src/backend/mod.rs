@@ -7,7 +7,7 @@
 pub mod dem;
 pub mod rapier;
 
-use geo_core::{Disk, Snapshot};
+use geo_core::{Disk, Footing, Snapshot};
 
 use crate::config::{BackendKind, SceneConfig};
 use crate::error::SimError;
@@ -31,6 +31,26 @@ pub trait Backend: Send {
     fn snapshot(&self) -> Snapshot;
     /// The numerical settings in force, for the summary and the docs (name, value).
     fn settings(&self) -> Vec<(&'static str, f64)>;
+    /// Adds the rigid footing with friction coefficient `mu` against the disks. It is
+    /// kinematic: it moves only at the velocity it is given, whatever the soil pushes.
+    fn add_footing(&mut self, footing: Footing, mu: f64);
+    /// Sets the footing's vertical velocity for the coming steps, m/s (negative: down).
+    fn set_footing_velocity(&mut self, vz: f64);
+    /// The footing as the last step left it; None before `add_footing`.
+    fn footing(&self) -> Option<FootingReading>;
+}
+
+/// What a load servo reads from the footing after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootingReading {
+    pub geometry: Footing,
+    /// Vertical reaction of the soil on the footing, N/m (upward positive).
+    pub load: f64,
+    /// Disks touching it.
+    pub contacts: usize,
+    /// Sum of the contact stiffnesses over those disks, N/m: the footing's stiffness at
+    /// the contacts, an upper bound of the packing's (the grains behind them are in series).
+    pub stiffness: f64,
 }
 
 /// Wraps a backend's disks and contacts into a snapshot with its metadata.
@@ -43,6 +63,7 @@ pub(crate) fn snapshot_of(
     seed: u64,
 ) -> Snapshot {
     Snapshot {
+        footing: b.footing().map(|f| f.geometry),
         disks,
         contacts,
         domain,

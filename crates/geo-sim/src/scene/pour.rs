@@ -2,7 +2,7 @@
 
 use geo_core::Snapshot;
 
-use crate::backend;
+use crate::backend::{self, Backend};
 use crate::config::SceneConfig;
 use crate::error::SimError;
 use crate::generate::pour_cloud;
@@ -25,14 +25,24 @@ pub fn pour(
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<PourOutcome, SimError> {
+    deposit(cfg, seed, observer).map(|(_, o)| o)
+}
+
+/// Pours and settles, and hands back the backend for a scene that goes on (the footing).
+pub(crate) fn deposit(
+    cfg: &SceneConfig,
+    seed: u64,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<(Box<dyn Backend>, PourOutcome), SimError> {
     let start = std::time::Instant::now();
     let cloud = pour_cloud(cfg, seed)?;
     let mut b = backend::build(cfg, &cloud, seed)?;
     let (snapshot, balance) = settle(b.as_mut(), cfg, observer)?;
-    Ok(PourOutcome {
+    let outcome = PourOutcome {
         snapshot,
         balance,
         wall_time: start.elapsed().as_secs_f64(),
         settings: b.settings(),
-    })
+    };
+    Ok((b, outcome))
 }

@@ -18,19 +18,25 @@
 pub mod law;
 pub mod neighbours;
 
-use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot};
+use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
 use rayon::prelude::*;
 
 use self::law::{ContactForce, Law, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
-use super::Backend;
 use super::rapier::tuning::THICKNESS;
+use super::{Backend, FootingReading};
 use crate::config::{Preset, SceneConfig};
 use crate::error::{ConfigError, SimError};
 use crate::generate::DiskInit;
 
-/// The three boundaries a disk may touch, in the order of the per-disk wall state.
-const WALLS: [Boundary; 3] = [Boundary::Floor, Boundary::LeftWall, Boundary::RightWall];
+/// The boundaries a disk may touch, in the order of the per-disk wall state (the footing's
+/// state stays empty in scenes without one).
+const BOUNDARIES: [Boundary; 4] = [
+    Boundary::Floor,
+    Boundary::LeftWall,
+    Boundary::RightWall,
+    Boundary::Footing,
+];
 
 /// Last wall contact of one disk with one boundary.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -49,7 +55,7 @@ pub struct DemBackend {
     m: Vec<f64>,
     inertia: Vec<f64>,
     pairs: Vec<Pair>,
-    walls: Vec<[WallState; 3]>,
+    walls: Vec<[WallState; 4]>,
     x_at_build: Vec<[f64; 2]>,
     law: Law,
     dt: f64,
@@ -62,6 +68,17 @@ pub struct DemBackend {
     domain: Domain,
     steps: u64,
     seed: u64,
+    footing: Option<DemFooting>,
+}
+
+/// The kinematic footing and its contacts (one state per disk, like a wall).
+struct DemFooting {
+    geometry: Footing,
+    vz: f64,
+    mu: f64,
+    /// From the last step: the soil's reaction (N/m) and the number of disks touching.
+    load: f64,
+    contacts: usize,
 }
 
 impl DemBackend {
@@ -112,7 +129,7 @@ impl DemBackend {
             v: vec![[0.0; 2]; x.len()],
             omega: vec![0.0; x.len()],
             inertia: m.iter().zip(&r).map(|(m, r)| 0.5 * m * r * r).collect(),
-            walls: vec![[WallState::default(); 3]; x.len()],
+            walls: vec![[WallState::default(); 4]; x.len()],
             x_at_build: x.clone(),
             x,
             r,
@@ -131,6 +148,7 @@ impl DemBackend {
             },
             steps: 0,
             seed,
+            footing: None,
         })
     }
 
@@ -204,9 +222,11 @@ impl DemBackend {
             tq[i] += r[i] * c.ft;
             tq[j] += r[j] * c.ft;
         }
-        // Walls, per disk (independent: parallel and deterministic).
+        // Walls and footing, per disk (independent: parallel and deterministic).
         let domain = self.domain;
-        let wall_f: Vec<([f64; 2], f64)> = self
+        let footing = self.footing.as_ref().map(|f| (f.geometry, f.mu));
+        let footing_vz = self.footing.as_ref().map_or(0.0, |f| f.vz);
+        let wall_f: Vec<([f64; 2], f64, f64)> = self
             .walls
             .par_iter_mut()
             .enumerate()
@@ -214,18 +234,22 @@ impl DemBackend {
             .map(|(i, ws)| {
                 let mut fsum = [0.0; 2];
                 let mut tsum = 0.0;
-                for (k, b) in WALLS.iter().enumerate() {
-                    let Some((nrm, gap)) = domain.towards(*b, x[i]) else {
+                let mut on_footing = 0.0;
+                for (k, b) in BOUNDARIES.iter().enumerate() {
+                    let (towards, mu) = match b {
+                        Boundary::Footing => match footing {
+                            Some((g, mu)) => (g.towards(x[i], r[i]), mu),
+                            None => continue,
+                        },
+                        Boundary::Floor => (domain.towards(*b, x[i]), law.mu_floor),
+                        _ => (domain.towards(*b, x[i]), law.mu_wall),
+                    };
+                    let w = &mut ws[k];
+                    let Some((nrm, gap)) = towards else {
+                        *w = WallState::default();
                         continue;
                     };
-                    let mu = if *b == Boundary::Floor {
-                        law.mu_floor
-                    } else {
-                        law.mu_wall
-                    };
                     let overlap = r[i] - gap;
-                    let w = &mut ws[k];
-                    w.overlap = overlap;
                     if overlap <= 0.0 {
                         *w = WallState {
                             overlap,
@@ -233,7 +257,14 @@ impl DemBackend {
                         };
                         continue;
                     }
-                    let vrel = [-v[i][0], -v[i][1]];
+                    // The boundary is a partner of infinite mass moving at its own velocity.
+                    let vb = if *b == Boundary::Footing {
+                        footing_vz
+                    } else {
+                        0.0
+                    };
+                    let vrel = [-v[i][0], vb - v[i][1]];
+                    w.overlap = overlap;
                     let c = evaluate(
                         &law,
                         mu,
@@ -250,10 +281,19 @@ impl DemBackend {
                     fsum[0] += c.f[0];
                     fsum[1] += c.f[1];
                     tsum += r[i] * c.ft;
+                    if *b == Boundary::Footing {
+                        on_footing = c.f[1];
+                    }
                 }
-                (fsum, tsum)
+                (fsum, tsum, on_footing)
             })
             .collect();
+        if let Some(f) = self.footing.as_mut() {
+            // Summed in disk order: deterministic. The soil pushes the footing up.
+            f.load = -wall_f.iter().map(|w| w.2).sum::<f64>();
+            f.contacts = self.walls.iter().filter(|w| w[3].fn_ != 0.0).count();
+            f.geometry.bottom += f.vz * dt;
+        }
         // Local damping and the leapfrog update.
         let d = self.local_damping;
         let damp = |f: f64, v: f64| f * (1.0 - d * (f * v).signum());
@@ -325,15 +365,23 @@ impl Backend for DemBackend {
         // The forces of the last step, at the positions they were computed from: the step
         // has moved the disks by v dt since, a relative change of order v dt / D.
         let walls_of = |i: usize, contacts: &mut Vec<Contact>| {
-            for (k, b) in WALLS.iter().enumerate() {
+            for (k, b) in BOUNDARIES.iter().enumerate() {
                 let w = self.walls[i][k];
                 if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
                     continue;
                 }
                 let a = self.x[i];
-                let Some(([nx, nz], gap)) = self.domain.towards(*b, a) else {
+                // The footing has moved by vz dt since the forces: its geometry is rebuilt
+                // from the overlap, so point and overlap agree with the force.
+                let towards = match (b, &self.footing) {
+                    (Boundary::Footing, Some(f)) => f.geometry.towards(a, f64::INFINITY),
+                    (Boundary::Footing, None) => None,
+                    _ => self.domain.towards(*b, a),
+                };
+                let Some(([nx, nz], _)) = towards else {
                     continue;
                 };
+                let gap = self.r[i] - w.overlap;
                 contacts.push(Contact {
                     i: i as u32,
                     j: Partner::Boundary(*b),
@@ -389,6 +437,35 @@ impl Backend for DemBackend {
             ("damping_ratio", self.law.zeta),
             ("local_damping", self.local_damping),
         ]
+    }
+
+    fn add_footing(&mut self, footing: Footing, mu: f64) {
+        self.rotations |= mu > 0.0;
+        for w in &mut self.walls {
+            w[3] = WallState::default();
+        }
+        self.footing = Some(DemFooting {
+            geometry: footing,
+            vz: 0.0,
+            mu,
+            load: 0.0,
+            contacts: 0,
+        });
+    }
+
+    fn set_footing_velocity(&mut self, vz: f64) {
+        if let Some(f) = self.footing.as_mut() {
+            f.vz = vz;
+        }
+    }
+
+    fn footing(&self) -> Option<FootingReading> {
+        self.footing.as_ref().map(|f| FootingReading {
+            geometry: f.geometry,
+            load: f.load,
+            contacts: f.contacts,
+            stiffness: f.contacts as f64 * self.law.kn,
+        })
     }
 }
 

@@ -16,11 +16,11 @@
 
 pub mod tuning;
 
-use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot};
+use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
 use rapier2d_f64::prelude::*;
 
 use self::tuning::RapierTuning;
-use super::Backend;
+use super::{Backend, FootingReading};
 use crate::config::SceneConfig;
 use crate::error::SimError;
 use crate::generate::DiskInit;
@@ -51,6 +51,15 @@ pub struct RapierBackend {
     tuning: RapierTuning,
     steps: u64,
     seed: u64,
+    footing: Option<RapierFooting>,
+}
+
+/// The footing: a kinematic (velocity-driven) box and the rectangle it stands for.
+struct RapierFooting {
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    half_width: f64,
+    height: f64,
 }
 
 impl RapierBackend {
@@ -157,11 +166,23 @@ impl RapierBackend {
             tuning,
             steps: 0,
             seed,
+            footing: None,
         })
     }
 
     pub fn tuning(&self) -> &RapierTuning {
         &self.tuning
+    }
+
+    fn footing_geometry(&self) -> Option<Footing> {
+        let f = self.footing.as_ref()?;
+        let t = self.world.bodies[f.body].translation();
+        Some(Footing {
+            x: t.x,
+            half_width: f.half_width,
+            bottom: t.y - 0.5 * f.height,
+            height: f.height,
+        })
     }
 
     fn disk(&self, id: usize) -> Disk {
@@ -192,24 +213,7 @@ impl RapierBackend {
                 continue;
             };
             let (p1, p2) = (partner_of(c1.user_data), partner_of(c2.user_data));
-            // Total force on collider 1 over the pair's solver contacts, N/m.
-            let mut f1 = [0.0f64; 2];
-            let mut active = false;
-            for m in pair.solver_manifolds() {
-                let n = m.data.normal;
-                for sc in &m.data.solver_contacts {
-                    let k = (sc.contact_id[0] & !NEW_CONTACT_BIT) as usize;
-                    let Some(pt) = m.points.get(k) else { continue };
-                    let lambda = pt.data.impulse;
-                    let tau = pt.data.tangent_impulse.x;
-                    if lambda != 0.0 || tau != 0.0 {
-                        active = true;
-                    }
-                    // dir1 = -n, t_s = perp(dir1) = (n.y, -n.x).
-                    f1[0] += (-lambda * n.x + tau * n.y) * inv_dt;
-                    f1[1] += (-lambda * n.y - tau * n.x) * inv_dt;
-                }
-            }
+            let (f1, active) = force_on_collider1(pair, inv_dt);
             // Orient from the disk i (the lower id of two disks).
             let neg = [-f1[0], -f1[1]];
             let (i, j, f_on_i) = match (p1, p2) {
@@ -219,7 +223,8 @@ impl RapierBackend {
                 (Partner::Boundary(_), Partner::Disk(b)) => (b, p1, neg),
                 (Partner::Boundary(_), Partner::Boundary(_)) => continue,
             };
-            let Some(c) = geometric_contact(&self.domain, disks, i, j, f_on_i) else {
+            let footing = self.footing_geometry();
+            let Some(c) = geometric_contact(&self.domain, footing, disks, i, j, f_on_i) else {
                 continue;
             };
             if active || c.overlap > 0.0 {
@@ -231,9 +236,33 @@ impl RapierBackend {
     }
 }
 
+/// Total force on collider 1 over a pair's solver contacts (N/m), and whether any impulse
+/// is non-zero.
+fn force_on_collider1(pair: &ContactPair, inv_dt: f64) -> ([f64; 2], bool) {
+    let mut f1 = [0.0f64; 2];
+    let mut active = false;
+    for m in pair.solver_manifolds() {
+        let n = m.data.normal;
+        for sc in &m.data.solver_contacts {
+            let k = (sc.contact_id[0] & !NEW_CONTACT_BIT) as usize;
+            let Some(pt) = m.points.get(k) else { continue };
+            let lambda = pt.data.impulse;
+            let tau = pt.data.tangent_impulse.x;
+            if lambda != 0.0 || tau != 0.0 {
+                active = true;
+            }
+            // dir1 = -n, t_s = perp(dir1) = (n.y, -n.x).
+            f1[0] += (-lambda * n.x + tau * n.y) * inv_dt;
+            f1[1] += (-lambda * n.y - tau * n.x) * inv_dt;
+        }
+    }
+    (f1, active)
+}
+
 /// The contact of disk `i` with `j` from the current positions, carrying the force `f_on_i`.
 fn geometric_contact(
     domain: &Domain,
+    footing: Option<Footing>,
     disks: &[Disk],
     i: u32,
     j: Partner,
@@ -253,6 +282,11 @@ fn geometric_contact(
             // Midway through the overlap, on the line of centres.
             let s = a.radius - 0.5 * overlap;
             (nx, nz, overlap, a.x + s * nx, a.z + s * nz)
+        }
+        Partner::Boundary(Boundary::Footing) => {
+            let ([nx, nz], gap) = footing?.towards([a.x, a.z], f64::INFINITY)?;
+            let overlap = a.radius - gap;
+            (nx, nz, overlap, a.x + gap * nx, a.z + gap * nz)
         }
         Partner::Boundary(b) => {
             let ([nx, nz], gap) = domain.towards(b, [a.x, a.z])?;
@@ -321,6 +355,68 @@ impl Backend for RapierBackend {
             ("stiffness_ratio", t.stiffness_ratio),
             ("stiffness_number", t.stiffness_number),
         ]
+    }
+
+    fn add_footing(&mut self, footing: Footing, mu: f64) {
+        let body = RigidBodyBuilder::kinematic_velocity_based().translation(Vector::new(
+            footing.x,
+            footing.bottom + 0.5 * footing.height,
+        ));
+        let col = ColliderBuilder::cuboid(footing.half_width, 0.5 * footing.height)
+            .friction(mu)
+            // The footing's own coefficient wins over the disks' (as for the walls).
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(0.0)
+            .user_data(boundary_data(Boundary::Footing));
+        let col = if mu > 0.0 {
+            col.friction_combine_rule(CoefficientCombineRule::Max)
+        } else {
+            col
+        };
+        let (body, collider) = self.world.insert(body, col);
+        if mu > 0.0 {
+            // Friction at the base can spin the disks under it.
+            for h in &self.handles {
+                self.world.bodies[*h].lock_rotations(false, true);
+            }
+        }
+        self.footing = Some(RapierFooting {
+            body,
+            collider,
+            half_width: footing.half_width,
+            height: footing.height,
+        });
+    }
+
+    fn set_footing_velocity(&mut self, vz: f64) {
+        if let Some(f) = &self.footing {
+            self.world.bodies[f.body].set_linvel(Vector::new(0.0, vz), true);
+        }
+    }
+
+    fn footing(&self) -> Option<FootingReading> {
+        let f = self.footing.as_ref()?;
+        let inv_dt = 1.0 / self.tuning.dt;
+        let (mut load, mut contacts) = (0.0, 0);
+        for pair in self.world.contact_pairs_with(f.collider) {
+            let (f1, active) = force_on_collider1(pair, inv_dt);
+            if !active {
+                continue;
+            }
+            contacts += 1;
+            // The soil's push on the footing, whichever side of the pair it is.
+            load += if pair.collider1 == f.collider {
+                f1[1]
+            } else {
+                -f1[1]
+            };
+        }
+        Some(FootingReading {
+            geometry: self.footing_geometry()?,
+            load,
+            contacts,
+            stiffness: contacts as f64 * self.tuning.kn_used,
+        })
     }
 }
 

@@ -1,0 +1,176 @@
+//! Case 2 on a small packing: the footing servo reaches and holds its load, the packing
+//! carries it to the floor, and the stress under the footing follows Flamant.
+//!
+//! 300 frictionless disks (as Case 2) in a 0.2 m box, a 4 D wide footing and a pressure that
+//! such a shallow packing can carry. Both backends (the DEM at E = 1e7 Pa, as in
+//! `backends.rs`, so that its explicit steps stay few).
+
+mod common;
+
+use common::{no_progress, scene_toml};
+use mesogeo::geo_core::{Boundary, Partner};
+use mesogeo::geo_sim::SceneConfig;
+use mesogeo::geo_sim::scene::footing::footing;
+
+const BACKENDS: [&str; 2] = ["rapier", "dem"];
+
+fn footing_scene(kind: &str, extra: &[&str]) -> SceneConfig {
+    let mut text = scene_toml("footing", 5, 300, 0.2);
+    text.push_str(
+        "\n[footing]\nwidth = 0.04\npressure = 5000.0\n\
+         [[control_points]]\nname = \"O\"\nx = 0.0\ndepth = 0.04\narea = 2.5e-5\n",
+    );
+    let mut o = vec![
+        format!("backend.kind=\"{kind}\""),
+        "particles.friction_angle=0.0".to_string(),
+    ];
+    if kind == "dem" {
+        o.push("particles.youngs_modulus=1e7".into());
+    }
+    o.extend(extra.iter().map(|s| s.to_string()));
+    SceneConfig::from_toml_str(&text, "footing test", &o).expect("valid footing scene")
+}
+
+#[test]
+fn the_load_is_reached_held_and_carried_to_the_floor() {
+    for kind in BACKENDS {
+        let cfg = footing_scene(kind, &[]);
+        let o = footing(&cfg, 5, &mut no_progress()).expect("the footing settles");
+        let tol = cfg.footing.as_ref().unwrap().load_tolerance;
+        assert!(
+            (o.load / o.target_load - 1.0).abs() < 0.02,
+            "{kind}: load {} target {}",
+            o.load,
+            o.target_load
+        );
+        // The servo never passes the target by more than its tolerance.
+        assert!(
+            o.peak_load <= o.target_load * (1.0 + tol),
+            "{kind}: peak {} target {}",
+            o.peak_load,
+            o.target_load
+        );
+        // Held, without oscillating: over the checks that ended the run every recorded
+        // load is within the tolerance, and the footing has come to a stop.
+        let end = o.history.last().expect("a load history").time;
+        let hold = f64::from(cfg.settle.consecutive_checks) * cfg.settle.check_interval;
+        let tail: Vec<_> = o.history.iter().filter(|r| r.time >= end - hold).collect();
+        assert!(tail.len() >= 10, "{kind}: {} records", tail.len());
+        for r in &tail {
+            assert!(
+                (r.load / o.target_load - 1.0).abs() < tol,
+                "{kind}: load {} at t = {}",
+                r.load,
+                r.time
+            );
+        }
+        let v_end = tail.iter().map(|r| r.velocity.abs()).fold(0.0, f64::max);
+        let speed = cfg.footing.as_ref().unwrap().speed;
+        assert!(
+            v_end < 0.05 * speed,
+            "{kind}: footing still moving at {v_end} m/s"
+        );
+        let s = &o.snapshot;
+        assert_eq!(s.footing.map(|f| f.x), Some(0.0));
+        assert!((s.footing_reaction() - o.load).abs() < 1e-6 * o.target_load);
+        // Vertical balance: the floor carries the weight plus the footing load.
+        let ratio = s.floor_reaction() / (s.weight() + o.load);
+        assert!(
+            (ratio - 1.0).abs() < 0.01,
+            "{kind}: floor / (W + F) = {ratio}"
+        );
+        // The footing's contacts are output with j = -4 and push the disks down.
+        let under: Vec<_> = s
+            .contacts
+            .iter()
+            .filter(|c| c.j == Partner::Boundary(Boundary::Footing))
+            .collect();
+        assert!(!under.is_empty(), "{kind}: no footing contact");
+        assert!(under.iter().all(|c| c.force_on_i()[1] <= 1e-9), "{kind}");
+        assert!(
+            o.settlement > 0.0 && o.settlement < 0.04,
+            "{kind}: {}",
+            o.settlement
+        );
+    }
+}
+
+/// Below the footing the vertical stress exceeds gamma z by roughly the strip-load ratio of
+/// Flamant's solution, in a 3 D window at mid-depth under the centre.
+#[test]
+fn the_stress_under_the_footing_follows_flamant() {
+    for kind in BACKENDS {
+        let cfg = footing_scene(kind, &[]);
+        let e = mesogeo::run_experiment(&cfg, 0, 5, &mut no_progress()).expect("experiment");
+        let o = e.points.iter().find(|p| p.name == "O").expect("point O");
+        let f = e.footing.as_ref().expect("footing measures");
+        let gamma = e.gravity_fit.as_ref().expect("gravity fit").gamma;
+        let g = gamma * o.depth;
+        let measured = (o.measured.szz - g) / g;
+        let theory = (o.theory.szz - g) / g;
+        eprintln!(
+            "{kind}: load ratio measured {measured:.3} theory {theory:.3}; s {:.3} vs {:.3}; \
+             settlement {:.4}",
+            o.measured.principal().shear_ratio,
+            o.theory.principal().shear_ratio,
+            f.settlement
+        );
+        assert!(theory > 1.0, "{kind}: the load matters at O ({theory})");
+        assert!(
+            measured > 0.5 * theory && measured < 1.5 * theory,
+            "{kind}: sigma_zz,p / sigma_zz,g measured {measured}, Flamant {theory}"
+        );
+        assert!(e.summary.footing_load.is_finite() && e.summary.footing_settlement > 0.0);
+    }
+}
+
+/// Ten times what this packing can carry: the footing sinks past its limit and the run ends
+/// with an error that says so, not with an endless servo.
+#[test]
+fn a_load_the_packing_cannot_carry_is_an_error() {
+    let cfg = footing_scene("rapier", &["footing.pressure=50000.0"]);
+    let e = footing(&cfg, 5, &mut no_progress()).expect_err("must fail");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("punched through") || msg.contains("reached the floor"),
+        "{msg}"
+    );
+    assert!(msg.contains("footing.pressure"), "{msg}");
+}
+
+/// Control points given by a load ratio land where the theory gives that ratio; a ratio the
+/// strip load cannot reach at that depth is refused, naming the field.
+#[test]
+fn ratio_points_are_placed_by_the_theory() {
+    use mesogeo::geo_stats::theory::{strip_load, unit_weight};
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/case2_footing.toml"
+    ))
+    .unwrap();
+    let cfg = SceneConfig::from_toml_str(&text, "case2", &[]).unwrap();
+    let pts = mesogeo::points::resolve_control_points(&cfg).unwrap();
+    let ft = cfg.footing.as_ref().unwrap();
+    let gamma = unit_weight(ft.reference_porosity, 2600.0, 9.81);
+    let names: Vec<_> = pts.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["O", "A", "B"]);
+    for (p, ratio) in pts[1..].iter().zip([2.15, 0.65]) {
+        let s = strip_load(ft.pressure, -0.5 * ft.width, 0.5 * ft.width, p.x, p.depth);
+        assert!(
+            (s.szz / (gamma * p.depth) - ratio).abs() < 1e-6,
+            "{}",
+            p.name
+        );
+    }
+    assert!(pts[1].x < 0.0 && pts[2].x > 0.0 && pts[2].x > -pts[1].x);
+    let bad = SceneConfig::from_toml_str(&text, "case2", &["control_points.1.ratio=50.0".into()])
+        .unwrap();
+    let e = mesogeo::points::resolve_control_points(&bad)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("control_points[1].ratio") && e.contains("centre-line"),
+        "{e}"
+    );
+}
