@@ -240,6 +240,7 @@ pub fn run_experiment(
         footing_target_load: ff(|f| f.target_load),
         footing_peak_load: ff(|f| f.peak_load),
         footing_settlement: ff(|f| f.settlement),
+        footing_bottom: ff(|f| f.geometry.bottom),
     };
     Ok(Experiment {
         index,

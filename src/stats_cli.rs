@@ -221,7 +221,9 @@ pub struct AnalyzeArgs {
 /// packing report come with the ensemble verb).
 pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     use mesogeo::geo_sim::SceneConfig;
-    use mesogeo::geo_stats::compare::{CompareParams, comparison_frame, comparison_rows};
+    use mesogeo::geo_stats::compare::{
+        CompareParams, FootingParams, comparison_frame, comparison_rows,
+    };
     let scenes = mesogeo::geo_io::find_parts(&a.dir, "scene.toml")?;
     let Some(first) = scenes.first() else {
         bail!(
@@ -258,6 +260,10 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
                 bootstrap: a.bootstrap,
                 seed: 1,
             },
+            footing: cfg.footing.as_ref().map(|f| FootingParams {
+                x: f.x,
+                width: f.width,
+            }),
         },
     )
     .with_context(|| format!("{}", a.dir.display()))?;

@@ -234,8 +234,8 @@ fn shipped_example_scene_is_valid() {
     assert_eq!(case2.control_points.len(), 3);
 }
 
-/// The footing scene writes its load history and the per-point comparison with theory, and
-/// the summary's footing columns.
+/// The footing scene writes its load history, the per-point comparison with theory and the
+/// summary's footing columns; analyze compares its ensemble with gravity plus Flamant.
 #[test]
 fn footing_run_writes_its_history_and_the_point_comparison() {
     let tmp = tempfile::tempdir().unwrap();
@@ -244,16 +244,19 @@ fn footing_run_writes_its_history_and_the_point_comparison() {
            [[control_points]]\nname = \"O\"\nx = 0.0\ndepth = 0.04\narea = 2.5e-5\n\
            [[control_points]]\nname = \"A\"\nratio = 1.0\nside = \"left\"\ndepth = 0.04\narea = 2.5e-5\n";
     let scene = scene_file(tmp.path(), &text);
-    let out = tmp.path().join("run");
+    let ens = tmp.path().join("ens");
     let o = mesogeo(&[
-        "run",
+        "ensemble",
         &scene,
+        "--experiments",
+        "2",
         "--out",
-        &out.display().to_string(),
+        &ens.display().to_string(),
         "--set",
         "particles.friction_angle=0.0",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = ens.join("parts/e000000");
     let read = |name: &str| {
         let f = std::fs::File::open(out.join(name)).unwrap();
         ParquetReader::new(f).finish().unwrap()

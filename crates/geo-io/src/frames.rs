@@ -192,6 +192,8 @@ pub struct Summary {
     pub footing_target_load: f64,
     pub footing_peak_load: f64,
     pub footing_settlement: f64,
+    /// Final height of the footing base above the floor, m (NaN in Case 1).
+    pub footing_bottom: f64,
 }
 
 /// `summary.parquet`, one row per experiment.
@@ -242,6 +244,7 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
             col("footing_target_load", f(|r| r.footing_target_load)),
             col("footing_peak_load", f(|r| r.footing_peak_load)),
             col("footing_settlement", f(|r| r.footing_settlement)),
+            col("footing_bottom", f(|r| r.footing_bottom)),
         ],
     )
 }

@@ -12,6 +12,13 @@
 //! this gives +-2.1 %, the paper's (19.68 +- 0.42) 10^-2 J/m. For the shear component the
 //! interval is the normal-theory 95 % interval of a zero mean, +-1.96 sd / sqrt(N).
 //! **Within**: the sample mean lies inside the expected interval (the paper's criterion).
+//!
+//! **Case 2** (a footing): the expected stress is gravity plus the strip load (eqs. 6-8,
+//! corrected: `theory::strip_load`) of the ensemble-mean applied pressure (footing_load / 2a)
+//! acting at the ensemble-mean footing base, evaluated at the point's x and its depth below
+//! the base; the shear mean is no longer zero. The interval adds in quadrature the change of
+//! the expected value when n, the depth (by D/2), the base height and the pressure each move
+//! by their ensemble spread: for gravity alone this is exactly the relative formula above.
 
 use polars::prelude::*;
 
@@ -26,6 +33,44 @@ pub struct CompareParams {
     pub g: f64,
     pub diameter: f64,
     pub fit: FitOptions,
+    /// The strip footing of Case 2, if any.
+    pub footing: Option<FootingParams>,
+}
+
+/// Where the footing is and how wide, m (its load and base height come from the summary).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootingParams {
+    pub x: f64,
+    pub width: f64,
+}
+
+/// The ensemble state the expected means are evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct State {
+    porosity: f64,
+    k0: f64,
+    /// Point depth below the free surface and mean surface height H, m.
+    depth: f64,
+    height: f64,
+    /// Footing base height (m) and pressure (Pa).
+    bottom: f64,
+    pressure: f64,
+}
+
+/// The continuum stress of the state at horizontal position x, Pa.
+fn expected_stress(p: &CompareParams, st: &State, x: f64) -> crate::theory::Stress2 {
+    use crate::theory::{gravity, strip_load, unit_weight};
+    let gamma = unit_weight(st.porosity, p.density, p.g);
+    let g = gravity(gamma, st.depth, st.k0);
+    match p.footing {
+        None => g,
+        Some(f) => {
+            let z = st.height - st.depth;
+            let below = (st.bottom - z).max(1e-9);
+            let half = 0.5 * f.width;
+            g + strip_load(st.pressure, f.x - half, f.x + half, x, below)
+        }
+    }
 }
 
 fn err(m: String) -> StatsError {
@@ -119,7 +164,17 @@ pub fn comparison_rows(
     if !n_mean.is_finite() {
         return Err(err("summary has no finite porosity_fit or porosity".into()));
     }
+    let (height, _) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
+    let (bottom, bottom_sd, pressure, pressure_sd) = match p.footing {
+        None => (f64::NAN, 0.0, 0.0, 0.0),
+        Some(f) => {
+            let (b, b_sd) = mean_sd(&f64s(summary, "footing_bottom", "summary")?);
+            let (l, l_sd) = mean_sd(&f64s(summary, "footing_load", "summary")?);
+            (b, b_sd, l / f.width, l_sd / f.width)
+        }
+    };
     let points = strings(samples, "point", "samples")?;
+    let xs = f64s(samples, "x", "samples").unwrap_or_else(|_| vec![0.0; points.len()]);
     let depth = f64s(samples, "depth", "samples")?;
     let area = f64s(samples, "control_area", "samples")?;
     let comps = [
@@ -130,27 +185,61 @@ pub fn comparison_rows(
     let mut names: Vec<String> = points.clone();
     names.sort();
     names.dedup();
-    let gamma = (1.0 - n_mean) * p.density * p.g;
     let mut rows = Vec::new();
     for name in &names {
         let idx: Vec<usize> = (0..points.len()).filter(|&k| &points[k] == name).collect();
         let (z, _) = mean_sd(&idx.iter().map(|&k| depth[k]).collect::<Vec<_>>());
         let (vc, _) = mean_sd(&idx.iter().map(|&k| area[k]).collect::<Vec<_>>());
-        let rel = ((n_sd / (1.0 - n_mean)).powi(2) + (0.5 * p.diameter / z).powi(2)).sqrt();
+        let (x_pt, _) = mean_sd(&idx.iter().map(|&k| xs[k]).collect::<Vec<_>>());
+        let base = State {
+            porosity: n_mean,
+            k0,
+            depth: z,
+            height,
+            bottom,
+            pressure,
+        };
+        let centre = expected_stress(p, &base, x_pt);
+        // One state per source of uncertainty, each moved by its spread.
+        let moved = [
+            State {
+                porosity: n_mean + n_sd,
+                ..base
+            },
+            State {
+                depth: z + 0.5 * p.diameter,
+                ..base
+            },
+            State {
+                bottom: bottom + bottom_sd,
+                ..base
+            },
+            State {
+                pressure: pressure + pressure_sd,
+                ..base
+            },
+        ];
+        let pick = |s: &crate::theory::Stress2, comp: &str| match comp {
+            "szz" => s.szz,
+            "sxx" => s.sxx,
+            _ => s.sxz,
+        };
         for (comp, vals) in &comps {
             let x: Vec<f64> = idx.iter().map(|&k| vals[k]).collect();
             let nn = x.len();
             let (m, sd) = mean_sd(&x);
-            let expected = match *comp {
-                "szz" => gamma * z * vc,
-                "sxx" => k0 * gamma * z * vc,
-                _ => 0.0,
-            };
+            let expected = pick(&centre, comp) * vc;
+            let spread = moved
+                .iter()
+                .map(|m| (pick(&expected_stress(p, m, x_pt), comp) * vc - expected).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let (lo, hi) = if *comp == "sxz" {
-                let h = 1.96 * sd / (nn as f64).sqrt();
-                (-h, h)
+                // The normal-theory 95 % interval of the mean about the expected shear.
+                let h = (1.96 * sd / (nn as f64).sqrt()).max(spread);
+                (expected - h, expected + h)
             } else {
-                (expected * (1.0 - rel), expected * (1.0 + rel))
+                (expected - spread, expected + spread)
             };
             let (family, other) = if *comp == "sxz" {
                 (Family::Normal, Some(Family::Laplace))
@@ -289,6 +378,7 @@ mod tests {
                 bootstrap: 0,
                 ..Default::default()
             },
+            footing: None,
         };
         let rows = comparison_rows(&samples, &summary, &p).unwrap();
         let zz = rows.iter().find(|r| r.component == "szz").unwrap();
@@ -302,5 +392,85 @@ mod tests {
         let df = comparison_frame(&rows).unwrap();
         assert_eq!(df.height(), 3);
         assert!(df.column("ks_pvalue_bootstrap").is_ok());
+    }
+
+    /// Case 2: the expected means are gravity plus the strip load of the mean applied
+    /// pressure at the mean footing base, and the shear beside the footing is not zero.
+    #[test]
+    fn footing_means_add_the_strip_load_at_the_footing_base() {
+        use crate::theory::{gravity, strip_load, unit_weight};
+        let summary = DataFrame::new(
+            3,
+            vec![
+                col("porosity_fit", vec![0.14, 0.15, 0.16]),
+                col("k0", vec![0.9, 0.95, 1.0]),
+                col("height", vec![0.46; 3]),
+                col("footing_bottom", vec![0.454, 0.455, 0.456]),
+                col("footing_load", vec![1998.0; 3]),
+            ],
+        )
+        .unwrap();
+        let n = 200;
+        let v: Vec<f64> = (0..n)
+            .map(|i| -0.3 * (1.0 - (i as f64 + 0.5) / n as f64).ln())
+            .collect();
+        let samples = DataFrame::new(
+            2 * n,
+            vec![
+                Column::from(Series::new(
+                    "point".into(),
+                    [vec!["O"; n], vec!["A"; n]].concat(),
+                )),
+                col("x", [vec![0.0; n], vec![-0.05; n]].concat()),
+                col("depth", vec![0.10; 2 * n]),
+                col("control_area", vec![2.5e-5; 2 * n]),
+                col("sxx", [v.clone(), v.clone()].concat()),
+                col("szz", [v.clone(), v.clone()].concat()),
+                col(
+                    "sxz",
+                    (0..2 * n).map(|i| ((i * 37) % 101) as f64 * 1e-4).collect(),
+                ),
+            ],
+        )
+        .unwrap();
+        let p = CompareParams {
+            density: 2600.0,
+            g: 9.81,
+            diameter: 0.01,
+            fit: FitOptions {
+                bootstrap: 0,
+                ..Default::default()
+            },
+            footing: Some(FootingParams {
+                x: 0.0,
+                width: 0.045,
+            }),
+        };
+        let rows = comparison_rows(&samples, &summary, &p).unwrap();
+        let get = |pt: &str, c: &str| {
+            rows.iter()
+                .find(|r| r.point == pt && r.component == c)
+                .unwrap()
+                .clone()
+        };
+        let gamma = unit_weight(0.15, 2600.0, 9.81);
+        // The point is 0.10 m below H = 0.46, 0.095 m below the base at 0.455.
+        let strip = strip_load(44_400.0, -0.0225, 0.0225, 0.0, 0.095);
+        let want = (gravity(gamma, 0.10, 0.95) + strip).szz * 2.5e-5;
+        let o = get("O", "szz");
+        assert!((o.expected_mean / want - 1.0).abs() < 1e-12, "{o:?}");
+        assert!(strip.szz > 4.0 * gamma * 0.10, "the load dominates at O");
+        // Beside the footing the shear is the strip load's, left of the strip positive
+        // in the z-up frame.
+        let a = get("A", "sxz");
+        let sa = strip_load(44_400.0, -0.0225, 0.0225, -0.05, 0.095).sxz * 2.5e-5;
+        assert!(
+            (a.expected_mean - sa).abs() < 1e-15 && sa.abs() > 0.0,
+            "{a:?}"
+        );
+        assert!(a.expected_lo < a.expected_mean && a.expected_hi > a.expected_mean);
+        // The interval holds the depth, porosity, base and pressure spreads.
+        let rel = (o.expected_hi - o.expected_lo) / 2.0 / o.expected_mean;
+        assert!(rel > 0.01 && rel < 0.2, "{rel}");
     }
 }
