@@ -1,8 +1,10 @@
 //! Benchmark: particle-steps per second of the DEM backend on 1 and 2 threads.
 //!
 //! ```text
-//! cargo run --release --example bench_dem [-- STEPS]
+//! cargo run --release --example bench_dem [-- STEPS [REPEATS]]
 //! ```
+//! Each thread count runs REPEATS times (default 5), interleaved: the table gives the best
+//! and the median wall time (this VM's neighbours move single runs by +-30 %).
 //! 5000 disks of the Case 1 grain size (E = 1e10 Pa), all of the mean diameter, start on a
 //! triangular lattice with gaps of 1e-4 D, so every disk touches its six neighbours within
 //! the 200 warm-up steps and the crystal compresses under gravity: a contact density above
@@ -52,26 +54,50 @@ fn main() {
         &["backend.kind=\"dem\"".into()],
     )
     .expect("scene");
+    let repeats: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let cloud = lattice(&cfg);
-    println!("| threads | disks | steps | dt s | wall s | particle-steps/s | contacts at end |");
-    println!("|---|---|---|---|---|---|---|");
-    for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("pool");
-        let (wall, dt, contacts) = pool.install(|| {
-            let mut b = DemBackend::new(&cfg, &cloud, 1).expect("backend");
-            b.step(200); // warm up: first contacts, first list rebuilds
-            let t = Instant::now();
-            b.step(steps);
-            let wall = t.elapsed().as_secs_f64();
-            (wall, b.dt(), b.snapshot().contacts.len())
-        });
+    let pools: Vec<_> = [1, 2]
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .expect("pool")
+        })
+        .collect();
+    let mut walls = vec![Vec::new(); pools.len()];
+    let (mut dt, mut contacts) = (0.0, 0);
+    for _ in 0..repeats {
+        for (k, pool) in pools.iter().enumerate() {
+            let (wall, d, c) = pool.install(|| {
+                let mut b = DemBackend::new(&cfg, &cloud, 1).expect("backend");
+                b.step(200); // warm up: first contacts, first list rebuilds
+                let t = Instant::now();
+                b.step(steps);
+                let wall = t.elapsed().as_secs_f64();
+                (wall, b.dt(), b.snapshot().contacts.len())
+            });
+            walls[k].push(wall);
+            (dt, contacts) = (d, c);
+        }
+    }
+    println!(
+        "| threads | disks | steps | dt s | best wall s | median wall s | particle-steps/s (best) | (median) | contacts at end |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (k, w) in walls.iter_mut().enumerate() {
+        w.sort_by(f64::total_cmp);
+        let (best, median) = (w[0], w[w.len() / 2]);
+        let rate = |t: f64| cloud.len() as f64 * steps as f64 / t;
         println!(
-            "| {threads} | {} | {steps} | {dt:.3e} | {wall:.2} | {:.3e} | {contacts} |",
+            "| {} | {} | {steps} | {dt:.3e} | {best:.3} | {median:.3} | {:.3e} | {:.3e} | {contacts} |",
+            k + 1,
             cloud.len(),
-            cloud.len() as f64 * steps as f64 / wall
+            rate(best),
+            rate(median)
         );
     }
 }

@@ -55,7 +55,8 @@ pub struct ContactForce {
 }
 
 /// Evaluates the law. `n` is the unit normal from i to j, `vrel = v_j - v_i` at the centres,
-/// `spin = omega_i r_i + omega_j r_j`, `m_eff` the effective mass, `us` the tangential spring
+/// `spin = omega_i r_i + omega_j r_j`, `cn = 2 zeta sqrt(m_eff k_n)` the pair's dashpot
+/// (a constant of the pair, computed once per list build), `us` the tangential spring
 /// (updated in place), `mu` the friction coefficient of this pair.
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -66,13 +67,12 @@ pub fn evaluate(
     overlap: f64,
     vrel: [f64; 2],
     spin: f64,
-    m_eff: f64,
+    cn: f64,
     us: &mut f64,
     dt: f64,
 ) -> ContactForce {
     let t = [-n[1], n[0]];
     let vn = vrel[0] * n[0] + vrel[1] * n[1];
-    let cn = 2.0 * law.zeta * (m_eff * law.kn).sqrt();
     let fn_ = law.kn * overlap - cn * vn;
     let vt = vrel[0] * t[0] + vrel[1] * t[1] - spin;
     *us += vt * dt;
@@ -124,7 +124,7 @@ mod tests {
             1e-5,
             [0.0, 1.0],
             0.0,
-            1.0,
+            0.0, // zeta = 0: no dashpot
             &mut us,
             1e-3,
         );
@@ -142,7 +142,7 @@ mod tests {
             1e-9,
             [10.0, 1.0],
             0.0,
-            1.0,
+            2.0 * (1.0f64 * 1e6).sqrt(), // 2 zeta sqrt(m_eff k_n), m_eff = 1 kg/m
             &mut u2,
             1e-3,
         );

@@ -38,6 +38,14 @@ const BOUNDARIES: [Boundary; 4] = [
     Boundary::Footing,
 ];
 
+/// One disk's contacts with the boundaries, in the order of `BOUNDARIES`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct DiskWalls {
+    state: [WallState; 4],
+    /// Bit k set when `state[k]` is a live contact.
+    touching: u8,
+}
+
 /// Last wall contact of one disk with one boundary.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct WallState {
@@ -53,9 +61,18 @@ pub struct DemBackend {
     omega: Vec<f64>,
     r: Vec<f64>,
     m: Vec<f64>,
-    inertia: Vec<f64>,
     pairs: Vec<Pair>,
-    walls: Vec<[WallState; 4]>,
+    /// Per pair: the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m, fixed at list builds.
+    pair_cn: Vec<f64>,
+    /// The last step's pair forces, in pair order (a reused buffer).
+    pair_force: Vec<ContactForce>,
+    adjacency: Adjacency,
+    /// The last step's z force of the footing on each disk, N/m (a reused buffer).
+    on_footing: Vec<f64>,
+    walls: Vec<DiskWalls>,
+    /// 1 / m and 1 / I per disk (a multiply in the update, not a divide).
+    inv_m: Vec<f64>,
+    inv_inertia: Vec<f64>,
     x_at_build: Vec<[f64; 2]>,
     law: Law,
     dt: f64,
@@ -124,17 +141,25 @@ impl DemBackend {
         };
         let x: Vec<[f64; 2]> = cloud.iter().map(|d| [d.x, d.z]).collect();
         let skin = b.skin.unwrap_or(0.1) * p.diameter;
-        let pairs = build_pairs(&x, &r, skin, &[]);
-        Ok(Self {
+        let mut b = Self {
             v: vec![[0.0; 2]; x.len()],
             omega: vec![0.0; x.len()],
-            inertia: m.iter().zip(&r).map(|(m, r)| 0.5 * m * r * r).collect(),
-            walls: vec![[WallState::default(); 4]; x.len()],
+            walls: vec![DiskWalls::default(); x.len()],
+            inv_m: m.iter().map(|m| 1.0 / m).collect(),
+            inv_inertia: m
+                .iter()
+                .zip(&r)
+                .map(|(m, r)| 1.0 / (0.5 * m * r * r))
+                .collect(),
             x_at_build: x.clone(),
             x,
             r,
             m,
-            pairs,
+            pairs: Vec::new(),
+            pair_cn: Vec::new(),
+            pair_force: Vec::new(),
+            adjacency: Adjacency::default(),
+            on_footing: Vec::new(),
             law,
             dt,
             dt_critical,
@@ -149,7 +174,9 @@ impl DemBackend {
             steps: 0,
             seed,
             footing: None,
-        })
+        };
+        b.rebuild();
+        Ok(b)
     }
 
     /// The critical step, s.
@@ -165,23 +192,42 @@ impl DemBackend {
             .zip(&self.x_at_build)
             .any(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > half * half);
         if moved {
-            self.pairs = build_pairs(&self.x, &self.r, self.skin, &self.pairs);
-            self.x_at_build.clone_from(&self.x);
+            self.rebuild();
         }
+    }
+
+    /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
+    fn rebuild(&mut self) {
+        self.pairs = build_pairs(&self.x, &self.r, self.skin, &self.pairs);
+        self.x_at_build.clone_from(&self.x);
+        let (m, law) = (&self.m, &self.law);
+        self.pair_cn = self
+            .pairs
+            .iter()
+            .map(|p| {
+                let (mi, mj) = (m[p.i as usize], m[p.j as usize]);
+                2.0 * law.zeta * (mi * mj / (mi + mj) * law.kn).sqrt()
+            })
+            .collect();
+        self.adjacency = Adjacency::of(&self.pairs, self.x.len());
+        // Zeros: a pair apart leaves its slot untouched (see `one_step`).
+        self.pair_force.clear();
+        self.pair_force
+            .resize(self.pairs.len(), ContactForce::default());
     }
 
     fn one_step(&mut self) {
         self.maybe_rebuild();
-        let n = self.x.len();
         let dt = self.dt;
         let law = self.law;
-        let (x, v, omega, r, m) = (&self.x, &self.v, &self.omega, &self.r, &self.m);
-        // Pair forces, in parallel, in pair order.
-        let pf: Vec<ContactForce> = self
-            .pairs
+        let (x, v, omega, r) = (&self.x, &self.v, &self.omega, &self.r);
+        // Pair forces, in parallel, into the pair-ordered buffer.
+        self.pairs
             .par_iter_mut()
-            .with_min_len(512)
-            .map(|p| {
+            .zip(self.pair_force.par_iter_mut())
+            .zip(self.pair_cn.par_iter())
+            .with_min_len(1024)
+            .for_each(|((p, out), &cn)| {
                 let (i, j) = (p.i as usize, p.j as usize);
                 let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
                 // Most listed pairs are apart: test the squared distance before any root
@@ -189,136 +235,182 @@ impl DemBackend {
                 let d2 = d[0] * d[0] + d[1] * d[1];
                 let reach = r[i] + r[j];
                 if d2 >= reach * reach || d2 <= 0.0 {
-                    p.us = 0.0;
-                    p.fn_ = 0.0;
-                    p.ft = 0.0;
-                    p.overlap = 0.0; // apart (or coincident): not a contact
-                    return ContactForce::default();
+                    // Apart (or coincident): not a contact. Most listed pairs are, step
+                    // after step: write only what changes (memory traffic is the cost).
+                    if p.fn_ != 0.0 || p.ft != 0.0 || p.us != 0.0 {
+                        *p = Pair {
+                            i: p.i,
+                            j: p.j,
+                            ..Pair::default()
+                        };
+                        *out = ContactForce::default();
+                    }
+                    return;
                 }
                 let dist = d2.sqrt();
                 let overlap = reach - dist;
                 let nrm = [d[0] / dist, d[1] / dist];
                 let vrel = [v[j][0] - v[i][0], v[j][1] - v[i][1]];
                 let spin = omega[i] * r[i] + omega[j] * r[j];
-                let m_eff = m[i] * m[j] / (m[i] + m[j]);
-                let c = evaluate(&law, law.mu, nrm, overlap, vrel, spin, m_eff, &mut p.us, dt);
+                let c = evaluate(&law, law.mu, nrm, overlap, vrel, spin, cn, &mut p.us, dt);
                 p.fn_ = c.fn_;
                 p.ft = c.ft;
                 p.overlap = overlap;
-                c
-            })
-            .collect();
-        let mut f: Vec<[f64; 2]> = m.iter().map(|m| [0.0, -m * self.gravity]).collect();
-        let mut tq = vec![0.0f64; n];
-        for (p, c) in self.pairs.iter().zip(&pf) {
-            if c.fn_ == 0.0 && c.ft == 0.0 {
-                continue;
-            }
-            let (i, j) = (p.i as usize, p.j as usize);
-            f[i][0] += c.f[0];
-            f[i][1] += c.f[1];
-            f[j][0] -= c.f[0];
-            f[j][1] -= c.f[1];
-            tq[i] += r[i] * c.ft;
-            tq[j] += r[j] * c.ft;
-        }
-        // Walls and footing, per disk (independent: parallel and deterministic).
+                *out = c;
+            });
+        // Per disk, in parallel: its pair forces gathered in pair order (the order a serial
+        // scatter over the pairs would add them: bit-identical for any thread count), its
+        // walls and footing, local damping and the leapfrog update.
         let domain = self.domain;
-        let footing = self.footing.as_ref().map(|f| (f.geometry, f.mu));
-        let footing_vz = self.footing.as_ref().map_or(0.0, |f| f.vz);
-        let wall_f: Vec<([f64; 2], f64, f64)> = self
-            .walls
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(512)
-            .map(|(i, ws)| {
-                let mut fsum = [0.0; 2];
-                let mut tsum = 0.0;
-                let mut on_footing = 0.0;
-                for (k, b) in BOUNDARIES.iter().enumerate() {
-                    let (towards, mu) = match b {
-                        Boundary::Footing => match footing {
-                            Some((g, mu)) => (g.towards(x[i], r[i]), mu),
-                            None => continue,
-                        },
-                        Boundary::Floor => (domain.towards(*b, x[i]), law.mu_floor),
-                        _ => (domain.towards(*b, x[i]), law.mu_wall),
-                    };
-                    let w = &mut ws[k];
-                    let Some((nrm, gap)) = towards else {
-                        *w = WallState::default();
-                        continue;
-                    };
-                    let overlap = r[i] - gap;
-                    if overlap <= 0.0 {
-                        *w = WallState {
-                            overlap,
-                            ..WallState::default()
-                        };
-                        continue;
-                    }
-                    // The boundary is a partner of infinite mass moving at its own velocity.
-                    let vb = if *b == Boundary::Footing {
-                        footing_vz
-                    } else {
-                        0.0
-                    };
-                    let vrel = [-v[i][0], vb - v[i][1]];
-                    w.overlap = overlap;
-                    let c = evaluate(
-                        &law,
-                        mu,
-                        nrm,
-                        overlap,
-                        vrel,
-                        omega[i] * r[i],
-                        m[i],
-                        &mut w.us,
-                        dt,
-                    );
-                    w.fn_ = c.fn_;
-                    w.ft = c.ft;
-                    fsum[0] += c.f[0];
-                    fsum[1] += c.f[1];
-                    tsum += r[i] * c.ft;
-                    if *b == Boundary::Footing {
-                        on_footing = c.f[1];
-                    }
-                }
-                (fsum, tsum, on_footing)
-            })
-            .collect();
-        if let Some(f) = self.footing.as_mut() {
-            // Summed in disk order: deterministic. The soil pushes the footing up.
-            f.load = -wall_f.iter().map(|w| w.2).sum::<f64>();
-            f.contacts = self.walls.iter().filter(|w| w[3].fn_ != 0.0).count();
-            f.geometry.bottom += f.vz * dt;
-        }
-        // Local damping and the leapfrog update.
+        let footing = self.footing.as_ref().map(|f| (f.geometry, f.mu, f.vz));
+        let (pf, adj) = (&self.pair_force, &self.adjacency);
+        let (m, g) = (&self.m, self.gravity);
+        let (inv_m, inv_inertia) = (&self.inv_m, &self.inv_inertia);
         let d = self.local_damping;
         let damp = |f: f64, v: f64| f * (1.0 - d * (f * v).signum());
         let rotations = self.rotations;
-        let inertia = &self.inertia;
-        self.x
-            .par_iter_mut()
-            .zip(self.v.par_iter_mut())
-            .zip(self.omega.par_iter_mut())
+        // Reads of x, v, omega above are done: the update may now write them.
+        let (xs, vs, ws) = (&mut self.x, &mut self.v, &mut self.omega);
+        let walls = &mut self.walls;
+        let on_footing = &mut self.on_footing;
+        on_footing.resize(xs.len(), 0.0);
+        xs.par_iter_mut()
+            .zip(vs.par_iter_mut())
+            .zip(ws.par_iter_mut())
+            .zip(walls.par_iter_mut())
+            .zip(on_footing.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each(|(i, ((xi, vi), wi))| {
-                let fx = damp(f[i][0] + wall_f[i].0[0], vi[0]);
-                let fz = damp(f[i][1] + wall_f[i].0[1], vi[1]);
-                vi[0] += dt * fx / m[i];
-                vi[1] += dt * fz / m[i];
+            .for_each(|(i, ((((xi, vi), wi), wall), fz_footing))| {
+                let mut f = [0.0, -m[i] * g];
+                let mut tq = 0.0;
+                for &(k, first) in adj.of_disk(i) {
+                    // A pair apart holds zeros: adding them changes nothing.
+                    let c = &pf[k as usize];
+                    if first {
+                        f[0] += c.f[0];
+                        f[1] += c.f[1];
+                    } else {
+                        f[0] -= c.f[0];
+                        f[1] -= c.f[1];
+                    }
+                    tq += r[i] * c.ft;
+                }
+                let (fw, tw, ff) =
+                    boundary_forces(&law, &domain, footing, wall, *xi, *vi, *wi, r[i], m[i], dt);
+                *fz_footing = ff;
+                let fx = damp(f[0] + fw[0], vi[0]);
+                let fz = damp(f[1] + fw[1], vi[1]);
+                vi[0] += dt * fx * inv_m[i];
+                vi[1] += dt * fz * inv_m[i];
                 xi[0] += dt * vi[0];
                 xi[1] += dt * vi[1];
                 if rotations {
-                    let t = damp(tq[i] + wall_f[i].1, *wi);
-                    *wi += dt * t / inertia[i];
+                    let t = damp(tq + tw, *wi);
+                    *wi += dt * t * inv_inertia[i];
                 }
             });
+        if let Some(f) = self.footing.as_mut() {
+            // Summed in disk order: deterministic. The soil pushes the footing up.
+            f.load = -self.on_footing.iter().sum::<f64>();
+            f.contacts = self.walls.iter().filter(|w| w.state[3].fn_ != 0.0).count();
+            f.geometry.bottom += f.vz * dt;
+        }
         self.steps += 1;
     }
+}
+
+/// For each disk, the pairs it belongs to, in pair order, flagged when it is the pair's i.
+#[derive(Debug, Clone, Default)]
+struct Adjacency {
+    start: Vec<u32>,
+    items: Vec<(u32, bool)>,
+}
+
+impl Adjacency {
+    fn of(pairs: &[Pair], n: usize) -> Self {
+        let mut start = vec![0u32; n + 1];
+        for p in pairs {
+            start[p.i as usize + 1] += 1;
+            start[p.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let mut fill: Vec<u32> = start[..n].to_vec();
+        let mut items = vec![(0u32, false); 2 * pairs.len()];
+        for (k, p) in pairs.iter().enumerate() {
+            for (d, first) in [(p.i, true), (p.j, false)] {
+                let at = &mut fill[d as usize];
+                items[*at as usize] = (k as u32, first);
+                *at += 1;
+            }
+        }
+        Self { start, items }
+    }
+
+    fn of_disk(&self, i: usize) -> &[(u32, bool)] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+/// The walls' and the footing's force (N/m) and torque on one disk, updating its contact
+/// states; the third value is the z force of the footing on the disk (N/m).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn boundary_forces(
+    law: &Law,
+    domain: &Domain,
+    footing: Option<(Footing, f64, f64)>,
+    walls: &mut DiskWalls,
+    x: [f64; 2],
+    v: [f64; 2],
+    omega: f64,
+    r: f64,
+    m: f64,
+    dt: f64,
+) -> ([f64; 2], f64, f64) {
+    let mut fsum = [0.0; 2];
+    let mut tsum = 0.0;
+    let mut on_footing = 0.0;
+    for (k, b) in BOUNDARIES.iter().enumerate() {
+        let (towards, mu, vb) = match b {
+            Boundary::Footing => match footing {
+                Some((g, mu, vz)) => (g.towards(x, r), mu, vz),
+                None => continue,
+            },
+            Boundary::Floor => (domain.towards(*b, x), law.mu_floor, 0.0),
+            _ => (domain.towards(*b, x), law.mu_wall, 0.0),
+        };
+        let overlap = towards.map_or(f64::NEG_INFINITY, |(_, gap)| r - gap);
+        let bit = 1u8 << k;
+        let Some((nrm, _)) = towards.filter(|_| overlap > 0.0) else {
+            // Apart: a contact no more. The state is touched only when it was one: most
+            // disks never meet a wall, and reading or rewriting four states per disk per
+            // step is memory traffic (the `touching` bits say which are live).
+            if walls.touching & bit != 0 {
+                walls.state[k] = WallState::default();
+                walls.touching &= !bit;
+            }
+            continue;
+        };
+        walls.touching |= bit;
+        let w = &mut walls.state[k];
+        // The boundary is a partner of infinite mass moving at its own velocity.
+        let vrel = [-v[0], vb - v[1]];
+        w.overlap = overlap;
+        let cn = 2.0 * law.zeta * (m * law.kn).sqrt();
+        let c = evaluate(law, mu, nrm, overlap, vrel, omega * r, cn, &mut w.us, dt);
+        w.fn_ = c.fn_;
+        w.ft = c.ft;
+        fsum[0] += c.f[0];
+        fsum[1] += c.f[1];
+        tsum += r * c.ft;
+        if *b == Boundary::Footing {
+            on_footing = c.f[1];
+        }
+    }
+    (fsum, tsum, on_footing)
 }
 
 impl Backend for DemBackend {
@@ -366,7 +458,7 @@ impl Backend for DemBackend {
         // has moved the disks by v dt since, a relative change of order v dt / D.
         let walls_of = |i: usize, contacts: &mut Vec<Contact>| {
             for (k, b) in BOUNDARIES.iter().enumerate() {
-                let w = self.walls[i][k];
+                let w = self.walls[i].state[k];
                 if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
                     continue;
                 }
@@ -442,7 +534,8 @@ impl Backend for DemBackend {
     fn add_footing(&mut self, footing: Footing, mu: f64) {
         self.rotations |= mu > 0.0;
         for w in &mut self.walls {
-            w[3] = WallState::default();
+            w.state[3] = WallState::default();
+            w.touching &= !(1 << 3);
         }
         self.footing = Some(DemFooting {
             geometry: footing,
