@@ -585,3 +585,33 @@ fn bench_tradeoff_reports_every_backend_and_preset() {
     assert_eq!(rows[5]["szz_ks_err"].as_f64(), Some(0.0));
     assert!(std::path::Path::new(&out).join("tradeoff.parquet").exists());
 }
+
+/// A truncated Parquet part (a copy cut short, a full disk) fed to analyze: a one-line error
+/// naming the file, a non-zero exit, and no report that looks complete.
+#[test]
+fn analyze_refuses_a_truncated_part() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let ens = tmp.path().join("ens");
+    let o = mesogeo(&[
+        "ensemble",
+        &scene,
+        "--experiments",
+        "2",
+        "--out",
+        &ens.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let part = ens.join("parts/e000001/samples.parquet");
+    let bytes = std::fs::read(&part).unwrap();
+    std::fs::write(&part, &bytes[..bytes.len() / 2]).unwrap();
+    let o = mesogeo(&["analyze", &ens.display().to_string()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(
+        err.contains("e000001") && err.contains("samples.parquet"),
+        "{err}"
+    );
+    assert!(!ens.join("report/comparison.parquet").exists());
+}
