@@ -6,12 +6,14 @@
 
 pub use geo_core;
 pub use geo_io;
+pub use geo_plot;
 pub use geo_sim;
 pub use geo_stats;
 pub use geo_stress;
 
 pub mod ensemble;
 mod experiment;
+pub mod figures;
 pub mod points;
 pub mod tradeoff;
 

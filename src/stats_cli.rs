@@ -270,6 +270,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let mut df = comparison_frame(&rows)?;
     let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let figures = mesogeo::figures::report_figures(&samples, &out)
+        .with_context(|| format!("figures of {}", a.dir.display()))?;
     mesogeo::geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
     if a.json {
         let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
@@ -290,7 +292,12 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
             .collect();
         println!(
             "{}",
-            json!({"experiments": summary.height(), "report": out.display().to_string(), "rows": list})
+            json!({
+                "experiments": summary.height(),
+                "report": out.display().to_string(),
+                "rows": list,
+                "figures": figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+            })
         );
     } else {
         println!(
@@ -326,7 +333,12 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
                 r.fit.ks_pvalue_bootstrap
             );
         }
-        println!("wrote {}", out.join("comparison.parquet").display());
+        println!(
+            "wrote {} and {} figures (SVG + PNG) in {}",
+            out.join("comparison.parquet").display(),
+            figures.len() / 2,
+            out.display()
+        );
     }
     Ok(())
 }

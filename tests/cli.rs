@@ -521,6 +521,26 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         assert!(r["expected_mean"].is_f64() && r["sample_mean"].is_f64());
     }
     assert!(ens.join("report/comparison.parquet").exists());
+    // Every figure, as SVG and PNG, and nothing half-written.
+    let figs = v["figures"].as_array().unwrap();
+    assert_eq!(figs.len(), 14, "{figs:?}");
+    for stem in [
+        "C_szz_pdf",
+        "C_szz_pdf_log",
+        "C_szz_qq",
+        "C_sxx_pdf",
+        "C_sxx_pdf_log",
+        "C_sxx_qq",
+        "C_k0",
+    ] {
+        let svg = std::fs::read_to_string(ens.join(format!("report/{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("J/m") || stem.ends_with("k0"),
+            "{stem}"
+        );
+        let png = std::fs::read(ens.join(format!("report/{stem}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{stem}");
+    }
     // A folder holding another scene is refused.
     let other = ens.join("other").display().to_string();
     let o = mesogeo(&[
