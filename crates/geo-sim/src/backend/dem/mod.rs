@@ -267,7 +267,11 @@ impl DemBackend {
         let (m, g) = (&self.m, self.gravity);
         let (inv_m, inv_inertia) = (&self.inv_m, &self.inv_inertia);
         let d = self.local_damping;
-        let damp = |f: f64, v: f64| f * (1.0 - d * (f * v).signum());
+        // YADE's `cundallDamping2nd`: the sign is taken against the on-step velocity
+        // v(t) ~ v(t - dt/2) + a dt / 2, not the half-step one, which lags a fast
+        // oscillation by half a step and damps it less. `inv` is 1/m or 1/I.
+        let damp =
+            |f: f64, v: f64, inv: f64| f * (1.0 - d * (f * (v + 0.5 * dt * f * inv)).signum());
         let rotations = self.rotations;
         // Reads of x, v, omega above are done: the update may now write them.
         let (xs, vs, ws) = (&mut self.x, &mut self.v, &mut self.omega);
@@ -299,14 +303,14 @@ impl DemBackend {
                 let (fw, tw, ff) =
                     boundary_forces(&law, &domain, footing, wall, *xi, *vi, *wi, r[i], m[i], dt);
                 *fz_footing = ff;
-                let fx = damp(f[0] + fw[0], vi[0]);
-                let fz = damp(f[1] + fw[1], vi[1]);
+                let fx = damp(f[0] + fw[0], vi[0], inv_m[i]);
+                let fz = damp(f[1] + fw[1], vi[1], inv_m[i]);
                 vi[0] += dt * fx * inv_m[i];
                 vi[1] += dt * fz * inv_m[i];
                 xi[0] += dt * vi[0];
                 xi[1] += dt * vi[1];
                 if rotations {
-                    let t = damp(tq + tw, *wi);
+                    let t = damp(tq + tw, *wi, inv_inertia[i]);
                     *wi += dt * t * inv_inertia[i];
                 }
             });
