@@ -15,34 +15,9 @@ use std::time::Instant;
 use mesogeo::geo_sim::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
-use mesogeo::geo_sim::generate::DiskInit;
+use mesogeo::geo_sim::generate::triangular_lattice;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
-
-fn lattice(cfg: &SceneConfig) -> Vec<DiskInit> {
-    let p = &cfg.particles;
-    let r_max = 0.5 * p.diameter;
-    let s = 2.0 * r_max * (1.0 + 1e-4);
-    let half = 0.5 * cfg.domain.width;
-    let cols = ((cfg.domain.width - s) / s).floor() as usize;
-    let mut out = Vec::new();
-    let mut row = 0;
-    while out.len() < p.count as usize {
-        for c in 0..cols {
-            if out.len() == p.count as usize {
-                break;
-            }
-            let shift = if row % 2 == 1 { 0.5 * s } else { 0.0 };
-            out.push(DiskInit {
-                x: -half + r_max + shift + c as f64 * s,
-                z: r_max + row as f64 * s * 0.866_025_403_8 + 1e-4 * s,
-                radius: r_max,
-            });
-        }
-        row += 1;
-    }
-    out
-}
 
 fn main() {
     let steps: u64 = std::env::args()
@@ -58,7 +33,14 @@ fn main() {
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
-    let cloud = lattice(&cfg);
+    let p = &cfg.particles;
+    // All of the largest diameter (as before: D (1 + dD/D)).
+    let cloud = triangular_lattice(
+        p.count as usize,
+        cfg.domain.width,
+        2.0 * p.max_radius(),
+        1e-4,
+    );
     let pools: Vec<_> = [1, 2]
         .iter()
         .map(|&t| {

@@ -22,34 +22,11 @@ use std::time::Instant;
 use mesogeo::geo_sim::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
-use mesogeo::geo_sim::generate::DiskInit;
+use mesogeo::geo_sim::generate::{DiskInit, triangular_lattice};
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 const KN: f64 = 5e7;
 const DT: f64 = 1.211e-6;
-
-fn lattice(n: usize, width: f64, d: f64) -> Vec<DiskInit> {
-    let r = 0.5 * d;
-    let s = d * (1.0 + 1e-4);
-    let cols = ((width - s) / s).floor() as usize;
-    let mut out = Vec::with_capacity(n);
-    let mut row = 0;
-    while out.len() < n {
-        for c in 0..cols {
-            if out.len() == n {
-                break;
-            }
-            let shift = if row % 2 == 1 { 0.5 * s } else { 0.0 };
-            out.push(DiskInit {
-                x: -0.5 * width + r + shift + c as f64 * s,
-                z: r + row as f64 * s * 0.866_025_403_8 + 1e-4 * s,
-                radius: r,
-            });
-        }
-        row += 1;
-    }
-    out
-}
 
 fn lammps_files(dir: &std::path::Path, cloud: &[DiskInit], cfg: &SceneConfig, steps: u64) {
     let top = cloud.iter().map(|c| c.z + c.radius).fold(0.0, f64::max) + 0.1;
@@ -163,10 +140,11 @@ fn main() {
         ],
     )
     .expect("scene");
-    let cloud = lattice(
+    let cloud = triangular_lattice(
         cfg.particles.count as usize,
         cfg.domain.width,
         cfg.particles.diameter,
+        1e-4,
     );
     let dir = tempfile::tempdir().expect("temp dir");
     lammps_files(dir.path(), &cloud, &cfg, steps);

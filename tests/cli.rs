@@ -206,28 +206,21 @@ fn run_writes_parquet_that_polars_reads_back() {
     }
 }
 
+fn shipped(name: &str) -> mesogeo::geo_sim::SceneConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name);
+    mesogeo::geo_sim::SceneConfig::load(&path, &[]).expect("shipped scene parses")
+}
+
 #[test]
 fn shipped_example_scene_is_valid() {
-    let cfg = mesogeo::geo_sim::SceneConfig::load(
-        Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/case1_gravity.toml"
-        )),
-        &[],
-    )
-    .expect("example parses");
+    let cfg = shipped("case1_gravity.toml");
     assert_eq!(cfg.particles.count, 5000);
     assert_eq!(cfg.particles.youngs_modulus, 1e10);
     assert_eq!(cfg.control_points.len(), 1);
     assert_eq!(cfg.control_points[0].x, Some(0.0));
-    let case2 = mesogeo::geo_sim::SceneConfig::load(
-        Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/case2_footing.toml"
-        )),
-        &[],
-    )
-    .expect("case 2 parses");
+    let case2 = shipped("case2_footing.toml");
     let ft = case2.footing.as_ref().expect("a footing");
     assert_eq!((ft.width, ft.pressure), (0.045, 44_400.0));
     assert_eq!(case2.particles.friction_angle, 0.0);

@@ -73,6 +73,33 @@ pub fn pour_cloud(cfg: &SceneConfig, seed: u64) -> Result<Vec<DiskInit>, SimErro
     Ok(out)
 }
 
+/// `n` disks of diameter `d` on a triangular lattice filling rows of the box `width` wide
+/// from the floor up, neighbours `gap` (relative to d) apart: a dense crystal in which every
+/// disk meets its six neighbours as soon as gravity closes the gaps (benchmarks use it as a
+/// contact-dense stand-in for a settled pile).
+pub fn triangular_lattice(n: usize, width: f64, d: f64, gap: f64) -> Vec<DiskInit> {
+    let r = 0.5 * d;
+    let s = d * (1.0 + gap);
+    let cols = (((width - s) / s).floor() as usize).max(1);
+    let mut out = Vec::with_capacity(n);
+    let mut row = 0;
+    while out.len() < n {
+        for c in 0..cols {
+            if out.len() == n {
+                break;
+            }
+            let shift = if row % 2 == 1 { 0.5 * s } else { 0.0 };
+            out.push(DiskInit {
+                x: -0.5 * width + r + shift + c as f64 * s,
+                z: r + row as f64 * s * 0.866_025_403_8 + gap * s,
+                radius: r,
+            });
+        }
+        row += 1;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

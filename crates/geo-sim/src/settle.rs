@@ -122,6 +122,21 @@ impl Watch {
     }
 }
 
+/// The backend's snapshot, refused when the watch sees a blow-up (energy growth, NaN in a
+/// disk or in a contact force), with the step where it appeared.
+pub fn watched_snapshot(backend: &dyn Backend, watch: &Watch) -> Result<Snapshot, SimError> {
+    let snap = backend.snapshot();
+    watch.check(&snap.disks, backend.steps(), backend.sim_time())?;
+    if !snap.is_finite() {
+        return Err(SimError::Unstable {
+            what: "a contact force is not finite".into(),
+            step: backend.steps(),
+            sim_time: backend.sim_time(),
+        });
+    }
+    Ok(snap)
+}
+
 /// Steps `backend` until the criterion holds, or fails at the simulated-time cap.
 pub fn settle(
     backend: &mut dyn Backend,
@@ -136,15 +151,7 @@ pub fn settle(
     loop {
         let n = chunk.min(max_steps.saturating_sub(backend.steps()));
         backend.step(n);
-        let snap = backend.snapshot();
-        watch.check(&snap.disks, backend.steps(), backend.sim_time())?;
-        if !snap.is_finite() {
-            return Err(SimError::Unstable {
-                what: "a contact force is not finite".into(),
-                step: backend.steps(),
-                sim_time: backend.sim_time(),
-            });
-        }
+        let snap = watched_snapshot(backend, &watch)?;
         let bal = Balance::of(&snap, cfg);
         observer(&Progress {
             steps: backend.steps(),

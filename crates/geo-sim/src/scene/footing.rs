@@ -20,7 +20,7 @@ use geo_core::{Footing, LoadRecord, Snapshot};
 use crate::config::{FootingConfig, SceneConfig};
 use crate::error::SimError;
 use crate::scene::pour::{PourOutcome, deposit};
-use crate::settle::{Balance, Progress, Watch};
+use crate::settle::{Balance, Progress, Watch, watched_snapshot};
 
 /// Height of the footing's rectangle, in mean diameters: tall enough that the disks it
 /// pushes aside meet its sides, not its top.
@@ -134,15 +134,7 @@ pub fn footing(
         if k % check != 0 {
             continue;
         }
-        let snap = b.snapshot();
-        watch.check(&snap.disks, b.steps(), b.sim_time())?;
-        if !snap.is_finite() {
-            return Err(SimError::Unstable {
-                what: "a contact force is not finite".into(),
-                step: b.steps(),
-                sim_time: b.sim_time(),
-            });
-        }
+        let snap = watched_snapshot(b.as_ref(), &watch)?;
         let bal = Balance::of(&snap, cfg);
         observer(&Progress {
             steps: b.steps(),
