@@ -178,6 +178,45 @@ fn k0_figure(
     Ok(write_figure(&fig, &out.join(format!("{point}_k0")))?.to_vec())
 }
 
+/// `POINT_correlation`: rho of sigma_zz against the horizontal separation.
+pub fn correlation_figure(
+    c: &crate::report::RowCorrelation,
+    out: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let pts: Vec<(f64, f64)> = std::iter::once((0.0, 1.0))
+        .chain(
+            c.table
+                .iter()
+                .filter(|t| t.lag > 0.0 && t.rho.is_finite())
+                .map(|t| (t.lag, t.rho)),
+        )
+        .collect();
+    let fig = Figure {
+        title: format!(
+            "{}: correlation of sigma_zz along a row at depth {} m",
+            c.point, c.depth
+        ),
+        x_label: "horizontal separation (m)".into(),
+        y_label: "correlation coefficient rho (-)".into(),
+        log_x: false,
+        log_y: false,
+        layers: vec![
+            Layer::Line {
+                points: pts.clone(),
+                label: "ensemble, one-D bins".into(),
+            },
+            Layer::Line {
+                points: vec![
+                    (0.0, (-1.0f64).exp()),
+                    (pts.last().map_or(1.0, |p| p.0), (-1.0f64).exp()),
+                ],
+                label: "1/e".into(),
+            },
+        ],
+    };
+    Ok(write_figure(&fig, &out.join(format!("{}_correlation", c.point)))?.to_vec())
+}
+
 /// Every figure of every control point in `samples` (the concatenated `samples.parquet`),
 /// written into `out`; returns the files written.
 pub fn report_figures(samples: &DataFrame, out: &Path) -> Result<Vec<PathBuf>, ReportError> {

@@ -15,6 +15,7 @@ pub mod ensemble;
 mod experiment;
 pub mod figures;
 pub mod points;
+pub mod report;
 pub mod tradeoff;
 
 pub use experiment::{

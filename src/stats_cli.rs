@@ -270,8 +270,38 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let mut df = comparison_frame(&rows)?;
     let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let figures = mesogeo::figures::report_figures(&samples, &out)
+    use mesogeo::report;
+    let mut figures = mesogeo::figures::report_figures(&samples, &out)
         .with_context(|| format!("figures of {}", a.dir.display()))?;
+    let stats = report::packing_stats(&summary);
+    // The row correlation needs a horizontally homogeneous field: Case 1 only.
+    let corr = if cfg.footing.is_none() {
+        let stress = mesogeo::geo_io::read_parts(&a.dir, "stress.parquet")?;
+        let points: Vec<(String, f64)> = cfg
+            .control_points
+            .iter()
+            .map(|c| (c.name.clone(), c.depth))
+            .collect();
+        let d = cfg.particles.diameter;
+        let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * cfg.domain.width);
+        report::row_correlations(&stress, &points, d, cfg.domain.width, margin)?
+    } else {
+        Vec::new()
+    };
+    for c in &corr {
+        figures.extend(mesogeo::figures::correlation_figure(c, &out)?);
+    }
+    let twice = report::exceed_twice(&samples);
+    let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figures);
+    mesogeo::geo_io::write_parquet_atomic(
+        &mut report::packing_frame(&stats)?,
+        &out.join("packing.parquet"),
+    )?;
+    mesogeo::geo_io::write_parquet_atomic(
+        &mut report::correlation_frame(&corr)?,
+        &out.join("correlation.parquet"),
+    )?;
+    mesogeo::geo_io::write_text_atomic(&out.join("report.md"), &md)?;
     mesogeo::geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
     if a.json {
         let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };

@@ -516,7 +516,7 @@ fn analyze_compares_a_small_ensemble_with_theory() {
     assert!(ens.join("report/comparison.parquet").exists());
     // Every figure, as SVG and PNG, and nothing half-written.
     let figs = v["figures"].as_array().unwrap();
-    assert_eq!(figs.len(), 14, "{figs:?}");
+    assert_eq!(figs.len(), 16, "{figs:?}");
     for stem in [
         "C_szz_pdf",
         "C_szz_pdf_log",
@@ -533,6 +533,23 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         );
         let png = std::fs::read(ens.join(format!("report/{stem}.png"))).unwrap();
         assert_eq!(&png[1..4], b"PNG", "{stem}");
+    }
+    // The report: packing statistics, reliability, the row correlation, every figure.
+    let md = std::fs::read_to_string(ens.join("report/report.md")).unwrap();
+    for section in [
+        "## Packing",
+        "## Reliability",
+        "## Spatial correlation",
+        "C_k0.png",
+    ] {
+        assert!(md.contains(section), "report.md lacks {section}");
+    }
+    for table in ["packing.parquet", "correlation.parquet"] {
+        let f = std::fs::File::open(ens.join("report").join(table)).unwrap();
+        assert!(
+            ParquetReader::new(f).finish().unwrap().height() > 0,
+            "{table}"
+        );
     }
     // A folder holding another scene is refused.
     let other = ens.join("other").display().to_string();

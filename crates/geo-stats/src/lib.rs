@@ -12,6 +12,7 @@
 //! Fits work on plain slices so that they can be fed from polars columns or anything else.
 
 pub mod compare;
+pub mod correlation;
 pub mod fit;
 pub mod reliability;
 pub mod tables;

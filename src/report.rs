@@ -1,0 +1,332 @@
+//! The parts of `mesogeo analyze`'s report beyond the comparison table: packing statistics,
+//! reliability figures, the spatial correlation along a row, and the Markdown that holds
+//! them all (`report.md`).
+
+use std::fmt::Write as _;
+
+use geo_stats::compare::Row;
+use geo_stats::correlation::{LagRow, correlation_length, effective_samples, row_correlation};
+use geo_stats::reliability::exceedance_probability;
+use polars::prelude::{Column, DataFrame, NamedFrom, Series};
+
+use crate::figures::ReportError;
+
+fn column(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
+    let c = df
+        .column(name)
+        .ok()?
+        .cast(&polars::prelude::DataType::Float64)
+        .ok()?;
+    Some(
+        c.f64()
+            .ok()?
+            .iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect(),
+    )
+}
+
+fn mean_sd(v: &[f64]) -> (f64, f64, usize) {
+    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN, 0);
+    }
+    let m = v.iter().sum::<f64>() / n as f64;
+    let sd = if n > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    (m, sd, n)
+}
+
+/// One packing statistic over the ensemble.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stat {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub mean: f64,
+    pub sd: f64,
+    pub n: usize,
+}
+
+/// Mean and spread over the experiments of the summary's packing columns (those present).
+pub fn packing_stats(summary: &DataFrame) -> Vec<Stat> {
+    [
+        ("height", "m"),
+        ("porosity", "-"),
+        ("height_fit", "m"),
+        ("porosity_fit", "-"),
+        ("gamma", "N/m^3"),
+        ("k0", "-"),
+        ("coordination", "-"),
+        ("floor_reaction_over_weight", "-"),
+        ("unbalanced_force_ratio", "-"),
+        ("footing_load", "N/m"),
+        ("footing_settlement", "m"),
+        ("sim_time", "s"),
+        ("wall_time", "s"),
+    ]
+    .into_iter()
+    .filter_map(|(name, unit)| {
+        let (mean, sd, n) = mean_sd(&column(summary, name)?);
+        (n > 0).then_some(Stat {
+            name,
+            unit,
+            mean,
+            sd,
+            n,
+        })
+    })
+    .collect()
+}
+
+/// `packing.parquet`: statistic, unit, mean, sd, n.
+pub fn packing_frame(stats: &[Stat]) -> Result<DataFrame, ReportError> {
+    let cols = vec![
+        Column::from(Series::new(
+            "statistic".into(),
+            stats.iter().map(|s| s.name).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "unit".into(),
+            stats.iter().map(|s| s.unit).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "mean".into(),
+            stats.iter().map(|s| s.mean).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "sd".into(),
+            stats.iter().map(|s| s.sd).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "n".into(),
+            stats.iter().map(|s| s.n as u64).collect::<Vec<_>>(),
+        )),
+    ];
+    DataFrame::new(stats.len(), cols).map_err(|e| ReportError::Table(e.to_string()))
+}
+
+/// The correlation of sigma_zz along a row at one depth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowCorrelation {
+    pub point: String,
+    pub depth: f64,
+    /// Disks per experiment in the row, on average.
+    pub disks_per_row: f64,
+    pub table: Vec<LagRow>,
+    /// Separation where rho falls below 1/e, m.
+    pub length: Option<f64>,
+    /// (spacing m, points per row, effective independent samples).
+    pub effective: Vec<(f64, usize, f64)>,
+}
+
+/// Row correlation of the per-disk sigma_zz (= S_zz / cell area) in a slab one diameter
+/// thick at each point's depth, away from the walls by `margin` m, from the concatenated
+/// `stress.parquet` of an ensemble.
+pub fn row_correlations(
+    stress: &DataFrame,
+    points: &[(String, f64)],
+    diameter: f64,
+    width: f64,
+    margin: f64,
+) -> Result<Vec<RowCorrelation>, ReportError> {
+    let need = |n: &str| {
+        column(stress, n).ok_or_else(|| ReportError::Table(format!("stress has no column {n:?}")))
+    };
+    let (exp, x, depth, szz, area) = (
+        need("experiment")?,
+        need("x")?,
+        need("depth")?,
+        need("szz")?,
+        need("cell_area")?,
+    );
+    let half = 0.5 * width - margin;
+    let max_lag = (2.0 * half).min(0.5 * width);
+    let mut out = Vec::new();
+    for (name, d0) in points {
+        let mut rows: std::collections::BTreeMap<u64, Vec<(f64, f64)>> = Default::default();
+        for k in 0..x.len() {
+            if (depth[k] - d0).abs() <= 0.5 * diameter && x[k].abs() <= half && area[k] > 0.0 {
+                rows.entry(exp[k] as u64)
+                    .or_default()
+                    .push((x[k], szz[k] / area[k]));
+            }
+        }
+        let rows: Vec<Vec<(f64, f64)>> = rows.into_values().collect();
+        let disks = rows.iter().map(Vec::len).sum::<usize>() as f64 / rows.len().max(1) as f64;
+        let table = row_correlation(&rows, diameter, max_lag);
+        let effective = [1.0, 2.0, 5.0, 10.0, 20.0]
+            .iter()
+            .map(|k| {
+                let s = k * diameter;
+                let m = ((2.0 * half) / s).floor() as usize + 1;
+                (s, m, effective_samples(&table, m, s))
+            })
+            .collect();
+        out.push(RowCorrelation {
+            point: name.clone(),
+            depth: *d0,
+            disks_per_row: disks,
+            length: correlation_length(&table),
+            table,
+            effective,
+        });
+    }
+    Ok(out)
+}
+
+/// `correlation.parquet`: point, lag (m), width (m), pairs, rho.
+pub fn correlation_frame(rows: &[RowCorrelation]) -> Result<DataFrame, ReportError> {
+    let flat: Vec<(&str, &LagRow)> = rows
+        .iter()
+        .flat_map(|r| r.table.iter().map(move |t| (r.point.as_str(), t)))
+        .collect();
+    let f = |g: fn(&LagRow) -> f64| flat.iter().map(|(_, t)| g(t)).collect::<Vec<f64>>();
+    let cols = vec![
+        Column::from(Series::new(
+            "point".into(),
+            flat.iter().map(|(p, _)| *p).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new("lag".into(), f(|t| t.lag))),
+        Column::from(Series::new("width".into(), f(|t| t.width))),
+        Column::from(Series::new(
+            "pairs".into(),
+            flat.iter().map(|(_, t)| t.pairs).collect::<Vec<u64>>(),
+        )),
+        Column::from(Series::new("rho".into(), f(|t| t.rho))),
+    ];
+    DataFrame::new(flat.len(), cols).map_err(|e| ReportError::Table(e.to_string()))
+}
+
+/// Per point and normal component, the fraction of samples above twice the sample mean
+/// (the study's "how often twice the continuum value"; e^-2 = 0.135 for an exponential).
+pub fn exceed_twice(samples: &DataFrame) -> Vec<(String, &'static str, f64)> {
+    let Some(points) = samples
+        .column("point")
+        .ok()
+        .and_then(|c| c.str().ok().cloned())
+    else {
+        return Vec::new();
+    };
+    let points: Vec<String> = points.iter().map(|p| p.unwrap_or("").to_string()).collect();
+    let mut names = points.clone();
+    names.sort();
+    names.dedup();
+    let mut out = Vec::new();
+    for comp in ["szz", "sxx"] {
+        let Some(v) = column(samples, comp) else {
+            continue;
+        };
+        for name in &names {
+            let x: Vec<f64> = v
+                .iter()
+                .zip(&points)
+                .filter(|(x, p)| *p == name && x.is_finite())
+                .map(|(x, _)| *x)
+                .collect();
+            let (m, _, n) = mean_sd(&x);
+            let above = x.iter().filter(|v| **v > 2.0 * m).count();
+            out.push((name.clone(), comp, above as f64 / n.max(1) as f64));
+        }
+    }
+    out
+}
+
+/// The Markdown report.
+pub fn markdown(
+    experiments: usize,
+    rows: &[Row],
+    twice: &[(String, &'static str, f64)],
+    stats: &[Stat],
+    corr: &[RowCorrelation],
+    figures: &[std::path::PathBuf],
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Ensemble report\n\n{experiments} experiments.\n");
+    let _ = writeln!(s, "## Extensive stress at the control points (J/m)\n");
+    let _ = writeln!(
+        s,
+        "| point | comp | n | expected mean [interval] | sample mean [95 % CI] | within | law | KS p | boot p |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.4e} [{:.4e}, {:.4e}] | {:.4e} [{:.4e}, {:.4e}] | {} | {} | {:.3} | {:.3} |",
+            r.point,
+            r.component,
+            r.n,
+            r.expected_mean,
+            r.expected_lo,
+            r.expected_hi,
+            r.sample_mean,
+            r.sample_lo,
+            r.sample_hi,
+            if r.within { "yes" } else { "no" },
+            r.fit.family.name(),
+            r.fit.ks_pvalue,
+            r.fit.ks_pvalue_bootstrap
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Packing\n\n| statistic | unit | mean | sd | n |\n|---|---|---|---|---|"
+    );
+    for st in stats {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.5} | {:.5} | {} |",
+            st.name, st.unit, st.mean, st.sd, st.n
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Reliability\n\nHow often the stress exceeds its mean: for one grain (eq. 2) and for the \
+         total of N grains (Gamma tails, `mesogeo reliability`), beside the ensemble's own \
+         frequency for one grain.\n\n| point | comp | sample P(S > 2 mean) | exponential e^-2 | N = 10: P(total > 1.2 N mean) | N = 100: P(total > 1.2 N mean) |\n|---|---|---|---|---|---|"
+    );
+    let p10 = exceedance_probability(10, 0.2).unwrap_or(f64::NAN);
+    let p100 = exceedance_probability(100, 0.2).unwrap_or(f64::NAN);
+    for (point, comp, frac) in twice {
+        let _ = writeln!(
+            s,
+            "| {point} | {comp} | {frac:.4} | {:.4} | {p10:.4} | {p100:.4} |",
+            (-2.0f64).exp()
+        );
+    }
+    if !corr.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Spatial correlation of sigma_zz along a row\n\nPer-disk sigma_zz in a slab one \
+             D thick at the point's depth, pooled over experiments (`correlation.parquet`). \
+             n_eff: independent samples carried by m points s apart across the row."
+        );
+        for c in corr {
+            let _ = writeln!(
+                s,
+                "\n**{}** (depth {} m, {:.0} disks per row): rho falls below 1/e at {}.\n\n| spacing s (m) | points m | n_eff |\n|---|---|---|",
+                c.point,
+                c.depth,
+                c.disks_per_row,
+                c.length
+                    .map_or("no lag measured".to_string(), |l| format!("{l:.4} m"))
+            );
+            for (sp, m, n) in &c.effective {
+                let _ = writeln!(s, "| {sp:.3} | {m} | {n:.1} |");
+            }
+        }
+    }
+    let _ = writeln!(s, "\n## Figures\n");
+    for f in figures
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "png"))
+    {
+        if let Some(n) = f.file_name() {
+            let n = n.to_string_lossy();
+            let _ = writeln!(s, "![{n}]({n})");
+        }
+    }
+    s
+}
