@@ -13,7 +13,6 @@
 use std::path::{Path, PathBuf};
 
 use geo_sim::SceneConfig;
-use rayon::prelude::*;
 
 use crate::{ExperimentError, run_experiment, write_experiment};
 
@@ -152,8 +151,15 @@ pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64) -> Outcome {
     }
 }
 
-/// Runs the experiments of `shard` among 0..experiments on the current rayon pool, calling
-/// `progress` after each one (from worker threads).
+/// Runs the experiments of `shard` among 0..experiments on as many worker threads as the
+/// current rayon pool has, calling `progress` after each one (from the workers).
+///
+/// The workers are plain threads taking the next index from a shared counter, not rayon
+/// tasks: a rayon worker that blocks in polars' own pool (every Parquet write does) steals
+/// more work from its pool meanwhile, so experiments piled up simulated but unwritten, one
+/// stack frame each, until the queue ran dry (seen: 62 unwritten parts and one core busy on
+/// a Case 1 ensemble). A plain thread just waits: at most one experiment per worker is in
+/// flight, which is what bounds memory and what a kill can lose.
 pub fn run_ensemble(
     dir: &Path,
     cfg: &SceneConfig,
@@ -165,14 +171,25 @@ pub fn run_ensemble(
     let ids: Vec<u64> = (0..experiments)
         .filter(|i| i % shard.n == shard.k)
         .collect();
-    let out: Vec<(u64, Outcome)> = ids
-        .par_iter()
-        .with_max_len(1)
-        .map(|&i| {
-            let o = run_one(dir, cfg, i);
-            progress(i, &o);
-            (i, o)
-        })
-        .collect();
+    let workers = rayon::current_num_threads().clamp(1, ids.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::Mutex::new(Vec::with_capacity(ids.len()));
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&i) = ids.get(k) else { break };
+                    let o = run_one(dir, cfg, i);
+                    progress(i, &o);
+                    if let Ok(mut d) = done.lock() {
+                        d.push((i, o));
+                    }
+                }
+            });
+        }
+    });
+    let mut out = done.into_inner().unwrap_or_default();
+    out.sort_by_key(|(i, _)| *i);
     Ok(out)
 }

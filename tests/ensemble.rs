@@ -157,3 +157,42 @@ fn a_killed_ensemble_resumes_without_torn_or_duplicated_parts() {
         .unwrap();
     assert_eq!(first, again);
 }
+
+/// At most one experiment per worker is in flight: when an experiment completes, no more
+/// unwritten parts exist than there are workers (rayon workers blocked in polars' pool used
+/// to steal experiments and pile them up unwritten).
+#[test]
+fn in_flight_experiments_are_bounded_by_the_workers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = scene_text();
+    let cfg = mesogeo::geo_sim::SceneConfig::from_toml_str(&text, "ens", &[]).unwrap();
+    let dir = tmp.path().join("ens");
+    let workers = 2;
+    let max_in_flight = std::sync::atomic::AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .unwrap();
+    let res = pool.install(|| {
+        mesogeo::ensemble::run_ensemble(
+            &dir,
+            &cfg,
+            10,
+            mesogeo::ensemble::Shard { k: 0, n: 1 },
+            &|_, _| {
+                let n = std::fs::read_dir(dir.join("parts"))
+                    .map(|d| {
+                        d.filter_map(|e| e.ok())
+                            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+                            .count()
+                    })
+                    .unwrap_or(0);
+                max_in_flight.fetch_max(n, std::sync::atomic::Ordering::Relaxed);
+            },
+        )
+    });
+    assert_eq!(res.unwrap().len(), 10);
+    let m = max_in_flight.into_inner();
+    assert!(m <= workers, "{m} unwritten parts with {workers} workers");
+    assert_eq!(parts(&dir).len(), 10);
+}
