@@ -115,14 +115,23 @@ fn bench(a: BenchArgs) -> Result<()> {
     let mut df = mesogeo::tradeoff::frame(&rows)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     mesogeo::geo_io::write_parquet_atomic(&mut df, &a.out.join("tradeoff.parquet"))?;
+    let figures = mesogeo::tradeoff::pareto_figures(&rows, &a.out)?;
     if a.json {
         println!(
             "{}",
-            serde_json::json!({"rows": rows, "particles": cfg.particles.count, "seeds": seeds})
+            serde_json::json!({
+                "rows": rows,
+                "particles": cfg.particles.count,
+                "seeds": seeds,
+                "figures": figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+            })
         );
     } else {
         println!("{}", mesogeo::tradeoff::markdown(&rows));
-        println!("wrote {}", a.out.join("tradeoff.parquet").display());
+        println!(
+            "wrote {} and the Pareto figures pareto_szz, pareto_sigma (SVG + PNG)",
+            a.out.join("tradeoff.parquet").display()
+        );
     }
     Ok(())
 }

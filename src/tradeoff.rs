@@ -230,3 +230,65 @@ pub fn markdown(rows: &[Row]) -> String {
     }
     s
 }
+
+/// The Pareto figures (`pareto_szz.svg/png`, `pareto_sigma.svg/png`): wall time per
+/// experiment (log axis) against an error, one marker per backend and preset; the rows
+/// that no other row beats on both axes are joined by the Pareto front.
+pub fn pareto_figures(
+    rows: &[Row],
+    out: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, geo_plot::PlotError> {
+    use geo_plot::{Figure, Layer, write_figure};
+    let mut files = Vec::new();
+    /// (file stem, axis label, the error of a row)
+    type Error = (&'static str, &'static str, fn(&Row) -> f64);
+    let errors: [Error; 2] = [
+        (
+            "szz",
+            "KS distance of S_zz from the reference row (-)",
+            |r| r.szz_ks_err,
+        ),
+        (
+            "sigma",
+            "|mean sigma_zz / gamma z - 1| at mid-depth (-)",
+            |r| r.sigma_err,
+        ),
+    ];
+    for (stem, label, err) in errors {
+        let pts: Vec<(f64, f64, String)> = rows
+            .iter()
+            .map(|r| (r.wall_time, err(r), format!("{} {}", r.backend, r.preset)))
+            .filter(|p| p.0 > 0.0 && p.1.is_finite())
+            .collect();
+        let mut front: Vec<(f64, f64)> = pts
+            .iter()
+            .filter(|a| {
+                !pts.iter()
+                    .any(|b| (b.0 <= a.0 && b.1 <= a.1) && (b.0 < a.0 || b.1 < a.1))
+            })
+            .map(|p| (p.0, p.1))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut layers: Vec<Layer> = pts
+            .iter()
+            .map(|(t, e, name)| Layer::Points {
+                points: vec![(*t, *e)],
+                label: name.clone(),
+            })
+            .collect();
+        layers.push(Layer::Line {
+            points: front,
+            label: "Pareto front".into(),
+        });
+        let fig = Figure {
+            title: format!("speed against accuracy: {stem}"),
+            x_label: "wall time per experiment (s)".into(),
+            y_label: label.into(),
+            log_x: true,
+            log_y: false,
+            layers,
+        };
+        files.extend(write_figure(&fig, &out.join(format!("pareto_{stem}")))?);
+    }
+    Ok(files)
+}

@@ -614,6 +614,16 @@ fn bench_tradeoff_reports_every_backend_and_preset() {
     // The reference row is the last: zero distance to itself.
     assert_eq!(rows[5]["szz_ks_err"].as_f64(), Some(0.0));
     assert!(std::path::Path::new(&out).join("tradeoff.parquet").exists());
+    // The Pareto plots, as SVG and PNG.
+    assert_eq!(v["figures"].as_array().map(Vec::len), Some(4), "{v}");
+    for f in [
+        "pareto_szz.svg",
+        "pareto_szz.png",
+        "pareto_sigma.svg",
+        "pareto_sigma.png",
+    ] {
+        assert!(std::path::Path::new(&out).join(f).exists(), "{f}");
+    }
 }
 
 /// A truncated Parquet part (a copy cut short, a full disk) fed to analyze: a one-line error

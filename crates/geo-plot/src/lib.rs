@@ -176,7 +176,16 @@ where
         .draw()
         .map_err(e)?;
     let bar = RGBColor(120, 160, 210);
-    let colours = [RED, BLACK, RGBColor(0, 120, 0), MAGENTA];
+    let colours = [
+        RED,
+        BLACK,
+        RGBColor(0, 120, 0),
+        MAGENTA,
+        RGBColor(230, 140, 0),
+        BLUE,
+        RGBColor(0, 150, 150),
+        RGBColor(120, 60, 0),
+    ];
     let mut next = 0;
     for l in &fig.layers {
         match l {
