@@ -4,7 +4,7 @@ use std::path::Path;
 
 use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
-use geo_sim::config::CellsKind;
+use geo_sim::config::{CellsKind, Table};
 use geo_sim::scene::footing::{FootingOutcome, footing};
 use geo_sim::scene::pour::{PourOutcome, pour};
 use geo_sim::{Progress, SceneConfig, SimError};
@@ -277,18 +277,29 @@ pub fn write_experiment(
         message: e.to_string(),
     })?;
     geo_io::write_text_atomic(&dir.join("scene.toml"), &scene)?;
-    let mut tables = vec![
-        ("particles", geo_io::particles_frame(e.index, s)?),
-        ("contacts", geo_io::contacts_frame(e.index, s)?),
-        (
-            "stress",
-            geo_io::stress_frame(e.index, s, &e.stresses, &e.depth, &e.cell_area)?,
-        ),
-        ("samples", geo_io::samples_frame(e.index, &e.samples)?),
-        ("profile", geo_io::profile_frame(e.index, &e.profile)?),
-        ("control", crate::points::control_frame(e.index, &e.points)?),
-    ];
-    if let Some(f) = &e.footing {
+    // Only the tables the scene asks for are built at all (`[output] tables`).
+    let out = &cfg.output;
+    let mut tables = Vec::new();
+    if out.writes(Table::Particles) {
+        tables.push(("particles", geo_io::particles_frame(e.index, s)?));
+    }
+    if out.writes(Table::Contacts) {
+        tables.push(("contacts", geo_io::contacts_frame(e.index, s)?));
+    }
+    if out.writes(Table::Stress) {
+        let df = geo_io::stress_frame(e.index, s, &e.stresses, &e.depth, &e.cell_area)?;
+        tables.push(("stress", df));
+    }
+    if out.writes(Table::Samples) {
+        tables.push(("samples", geo_io::samples_frame(e.index, &e.samples)?));
+    }
+    if out.writes(Table::Profile) {
+        tables.push(("profile", geo_io::profile_frame(e.index, &e.profile)?));
+    }
+    if out.writes(Table::Control) {
+        tables.push(("control", crate::points::control_frame(e.index, &e.points)?));
+    }
+    if let Some(f) = e.footing.as_ref().filter(|_| out.writes(Table::Footing)) {
         tables.push(("footing", geo_io::footing_frame(e.index, &f.history)?));
     }
     // Last: a summary marks a complete experiment.

@@ -274,8 +274,10 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let mut figures = mesogeo::figures::report_figures(&samples, &out)
         .with_context(|| format!("figures of {}", a.dir.display()))?;
     let stats = report::packing_stats(&summary);
-    // The row correlation needs a horizontally homogeneous field: Case 1 only.
-    let corr = if cfg.footing.is_none() {
+    // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
+    // per-disk stresses (an ensemble may have skipped them: `[output] tables`).
+    let has_stress = !mesogeo::geo_io::find_parts(&a.dir, "stress.parquet")?.is_empty();
+    let corr = if cfg.footing.is_none() && has_stress {
         let stress = mesogeo::geo_io::read_parts(&a.dir, "stress.parquet")?;
         let points: Vec<(String, f64)> = cfg
             .control_points

@@ -655,3 +655,40 @@ fn analyze_refuses_a_truncated_part() {
     );
     assert!(!ens.join("report/comparison.parquet").exists());
 }
+
+/// `[output] tables` keeps only what is asked for (the summary always); a table name that
+/// does not exist is refused.
+#[test]
+fn output_tables_write_only_what_is_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let out = tmp.path().join("run");
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &out.display().to_string(),
+        "--set",
+        "output.tables=[\"samples\"]",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["samples.parquet", "scene.toml", "summary.parquet"]);
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &tmp.path().join("bad").display().to_string(),
+        "--set",
+        "output.tables=[\"forces\"]",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("forces") && err.contains("samples"),
+        "{err}"
+    );
+}

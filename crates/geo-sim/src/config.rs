@@ -32,6 +32,57 @@ pub struct SceneConfig {
     pub stress: StressConfig,
     #[serde(default)]
     pub backend: BackendConfig,
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+/// What each experiment writes (an extension of DESIGN.md). The summary is always written
+/// (it marks a complete experiment); an ensemble that needs only its control-point samples
+/// can skip the per-disk tables, which are 99 % of its bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    #[serde(default = "all_tables")]
+    pub tables: Vec<Table>,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            tables: all_tables(),
+        }
+    }
+}
+
+impl OutputConfig {
+    pub fn writes(&self, t: Table) -> bool {
+        self.tables.contains(&t)
+    }
+}
+
+/// A Parquet table of an experiment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Table {
+    Particles,
+    Contacts,
+    Stress,
+    Samples,
+    Profile,
+    Control,
+    Footing,
+}
+
+fn all_tables() -> Vec<Table> {
+    vec![
+        Table::Particles,
+        Table::Contacts,
+        Table::Stress,
+        Table::Samples,
+        Table::Profile,
+        Table::Control,
+        Table::Footing,
+    ]
 }
 
 /// How stresses are homogenised (an extension of `../shared/DESIGN.md`).
@@ -401,6 +452,19 @@ pub struct BackendConfig {
     /// DEM: Verlet skin in mean diameters, default 0.1.
     #[serde(default)]
     pub skin: Option<f64>,
+    /// `auto` (default): disk rotations are integrated only when some friction can spin
+    /// the disks; `always`: integrated in every scene (what the bench measures the
+    /// saving against).
+    #[serde(default)]
+    pub rotations: Rotations,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotations {
+    #[default]
+    Auto,
+    Always,
 }
 
 impl Default for BackendConfig {
@@ -416,6 +480,7 @@ impl Default for BackendConfig {
             local_damping: None,
             tangential_ratio: None,
             skin: None,
+            rotations: Rotations::Auto,
         }
     }
 }

@@ -25,7 +25,7 @@ use self::law::{ContactForce, Law, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use super::rapier::tuning::THICKNESS;
 use super::{Backend, FootingReading};
-use crate::config::{Preset, SceneConfig};
+use crate::config::{Preset, Rotations, SceneConfig};
 use crate::error::{ConfigError, SimError};
 use crate::generate::DiskInit;
 
@@ -166,7 +166,10 @@ impl DemBackend {
             safety,
             local_damping: b.local_damping.unwrap_or(0.2),
             skin,
-            rotations: mu > 0.0 || law.mu_floor > 0.0 || law.mu_wall > 0.0,
+            rotations: mu > 0.0
+                || law.mu_floor > 0.0
+                || law.mu_wall > 0.0
+                || b.rotations == Rotations::Always,
             gravity: cfg.gravity.g,
             domain: Domain {
                 width: cfg.domain.width,

@@ -21,7 +21,7 @@ use rapier2d_f64::prelude::*;
 
 use self::tuning::RapierTuning;
 use super::{Backend, FootingReading};
-use crate::config::SceneConfig;
+use crate::config::{Rotations, SceneConfig};
 use crate::error::SimError;
 use crate::generate::DiskInit;
 
@@ -136,7 +136,11 @@ impl RapierBackend {
                 .user_data(boundary_data(b));
             world.insert(body, col);
         }
-        let frictionless = mu == 0.0;
+        // Nothing can spin a frictionless disk: its rotation is not modelled.
+        let frictionless = mu == 0.0
+            && mu_floor == 0.0
+            && mu_wall == 0.0
+            && cfg.backend.rotations == Rotations::Auto;
         let mut handles = Vec::with_capacity(cloud.len());
         let mut radii = Vec::with_capacity(cloud.len());
         for (id, d) in cloud.iter().enumerate() {
