@@ -208,6 +208,7 @@ impl RapierBackend {
     /// Every force-carrying or touching contact, one per pair.
     fn contacts(&self, disks: &[Disk]) -> Vec<Contact> {
         let inv_dt = 1.0 / self.tuning.dt;
+        let footing = self.footing_geometry();
         let mut out = Vec::new();
         for pair in self.world.contact_pairs() {
             let (Some(c1), Some(c2)) = (
@@ -227,7 +228,6 @@ impl RapierBackend {
                 (Partner::Boundary(_), Partner::Disk(b)) => (b, p1, neg),
                 (Partner::Boundary(_), Partner::Boundary(_)) => continue,
             };
-            let footing = self.footing_geometry();
             let Some(c) = geometric_contact(&self.domain, footing, disks, i, j, f_on_i) else {
                 continue;
             };
