@@ -25,19 +25,42 @@ pub enum ReportError {
     Stats(geo_stats::StatsError),
     #[error(transparent)]
     Plot(#[from] geo_plot::PlotError),
+    #[error(transparent)]
+    Io(#[from] geo_io::IoError),
 }
 
+/// Column `name` of an in-memory table (`table` names it in the error).
 fn column(df: &DataFrame, name: &str) -> Result<Vec<f64>, ReportError> {
-    let c = df
-        .column(name)
-        .map_err(|_| ReportError::Table(format!("no column {name:?}")))?
-        .cast(&polars::prelude::DataType::Float64)
-        .map_err(|e| ReportError::Table(format!("{name}: {e}")))?;
-    let ca = c
-        .f64()
-        .map_err(|e| ReportError::Table(format!("{name}: {e}")))?
-        .clone();
-    Ok(ca.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    Ok(geo_io::column_f64(df, name, Path::new("table"))?)
+}
+
+/// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
+/// per control point, points in name order.
+pub fn by_point(samples: &DataFrame, comp: &str) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
+    let points: Vec<String> = samples
+        .column("point")
+        .map_err(|_| ReportError::Table("samples has no column \"point\"".into()))?
+        .str()
+        .map_err(|e| ReportError::Table(e.to_string()))?
+        .iter()
+        .map(|v| v.unwrap_or("").to_string())
+        .collect();
+    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
+    let mut names = points.clone();
+    names.sort();
+    names.dedup();
+    Ok(names
+        .into_iter()
+        .map(|name| {
+            let v = values
+                .iter()
+                .zip(&points)
+                .filter(|(x, p)| **p == name && x.is_finite())
+                .map(|(x, _)| *x)
+                .collect();
+            (name, v)
+        })
+        .collect())
 }
 
 /// The histogram table's bars (lo, hi, density).
@@ -220,32 +243,14 @@ pub fn correlation_figure(
 /// Every figure of every control point in `samples` (the concatenated `samples.parquet`),
 /// written into `out`; returns the files written.
 pub fn report_figures(samples: &DataFrame, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    let points: Vec<String> = samples
-        .column("point")
-        .map_err(|_| ReportError::Table("samples has no column \"point\"".into()))?
-        .str()
-        .map_err(|e| ReportError::Table(e.to_string()))?
-        .iter()
-        .map(|v| v.unwrap_or("").to_string())
-        .collect();
-    let (sxx, szz) = (column(samples, "sxx")?, column(samples, "szz")?);
-    let mut names = points.clone();
-    names.sort();
-    names.dedup();
     let mut files = Vec::new();
-    for name in &names {
-        let pick = |v: &[f64]| -> Vec<f64> {
-            v.iter()
-                .zip(&points)
-                .filter(|(_, p)| *p == name)
-                .map(|(x, _)| *x)
-                .filter(|x| x.is_finite())
-                .collect()
-        };
-        let (xx, zz) = (pick(&sxx), pick(&szz));
-        files.extend(stress_figures(name, "szz", &zz, out)?);
-        files.extend(stress_figures(name, "sxx", &xx, out)?);
-        files.extend(k0_figure(name, &xx, &zz, out)?);
+    for ((name, xx), (_, zz)) in by_point(samples, "sxx")?
+        .into_iter()
+        .zip(by_point(samples, "szz")?)
+    {
+        files.extend(stress_figures(&name, "szz", &zz, out)?);
+        files.extend(stress_figures(&name, "sxx", &xx, out)?);
+        files.extend(k0_figure(&name, &xx, &zz, out)?);
     }
     Ok(files)
 }

@@ -11,19 +11,9 @@ use polars::prelude::{Column, DataFrame, NamedFrom, Series};
 
 use crate::figures::ReportError;
 
+/// An optional column of a table (None when it is absent).
 fn column(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
-    let c = df
-        .column(name)
-        .ok()?
-        .cast(&polars::prelude::DataType::Float64)
-        .ok()?;
-    Some(
-        c.f64()
-            .ok()?
-            .iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect(),
-    )
+    geo_io::column_f64(df, name, std::path::Path::new("table")).ok()
 }
 
 fn mean_sd(v: &[f64]) -> (f64, f64, usize) {
@@ -133,9 +123,7 @@ pub fn row_correlations(
     width: f64,
     margin: f64,
 ) -> Result<Vec<RowCorrelation>, ReportError> {
-    let need = |n: &str| {
-        column(stress, n).ok_or_else(|| ReportError::Table(format!("stress has no column {n:?}")))
-    };
+    let need = |n: &str| geo_io::column_f64(stress, n, std::path::Path::new("stress.parquet"));
     let (exp, x, depth, szz, area) = (
         need("experiment")?,
         need("x")?,
@@ -203,36 +191,16 @@ pub fn correlation_frame(rows: &[RowCorrelation]) -> Result<DataFrame, ReportErr
 
 /// Per point and normal component, the fraction of samples above twice the sample mean
 /// (the study's "how often twice the continuum value"; e^-2 = 0.135 for an exponential).
-pub fn exceed_twice(samples: &DataFrame) -> Vec<(String, &'static str, f64)> {
-    let Some(points) = samples
-        .column("point")
-        .ok()
-        .and_then(|c| c.str().ok().cloned())
-    else {
-        return Vec::new();
-    };
-    let points: Vec<String> = points.iter().map(|p| p.unwrap_or("").to_string()).collect();
-    let mut names = points.clone();
-    names.sort();
-    names.dedup();
+pub fn exceed_twice(samples: &DataFrame) -> Result<Vec<(String, &'static str, f64)>, ReportError> {
     let mut out = Vec::new();
     for comp in ["szz", "sxx"] {
-        let Some(v) = column(samples, comp) else {
-            continue;
-        };
-        for name in &names {
-            let x: Vec<f64> = v
-                .iter()
-                .zip(&points)
-                .filter(|(x, p)| *p == name && x.is_finite())
-                .map(|(x, _)| *x)
-                .collect();
+        for (name, x) in crate::figures::by_point(samples, comp)? {
             let (m, _, n) = mean_sd(&x);
             let above = x.iter().filter(|v| **v > 2.0 * m).count();
-            out.push((name.clone(), comp, above as f64 / n.max(1) as f64));
+            out.push((name, comp, above as f64 / n.max(1) as f64));
         }
     }
-    out
+    Ok(out)
 }
 
 /// The Markdown report.

@@ -293,7 +293,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     for c in &corr {
         figures.extend(mesogeo::figures::correlation_figure(c, &out)?);
     }
-    let twice = report::exceed_twice(&samples);
+    let twice = report::exceed_twice(&samples)?;
     let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figures);
     mesogeo::geo_io::write_parquet_atomic(
         &mut report::packing_frame(&stats)?,
