@@ -54,7 +54,14 @@ fn the_load_is_reached_held_and_carried_to_the_floor() {
         // load is within the tolerance, and the footing has come to a stop.
         let end = o.history.last().expect("a load history").time;
         let hold = f64::from(cfg.settle.consecutive_checks) * cfg.settle.check_interval;
-        let tail: Vec<_> = o.history.iter().filter(|r| r.time >= end - hold).collect();
+        // The records of the held checks' intervals (the one at end - hold closed the
+        // interval of the check before them).
+        let record = cfg.settle.check_interval / 10.0;
+        let tail: Vec<_> = o
+            .history
+            .iter()
+            .filter(|r| r.time > end - hold + 0.5 * record)
+            .collect();
         assert!(tail.len() >= 10, "{kind}: {} records", tail.len());
         for r in &tail {
             assert!(

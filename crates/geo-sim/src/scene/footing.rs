@@ -89,6 +89,9 @@ pub fn footing(
     // load carries the impacts of rattling grains (spikes of 15 % on the DEM), which are
     // not the servo passing its target.
     let (mut load_sum, mut load_n) = (0.0, 0u32);
+    // Held means every record since the last check was within the tolerance, not only the
+    // load at the check: a load swinging through the band between checks is not held.
+    let mut records_ok = true;
     b.set_footing_velocity(v);
     loop {
         b.step(1);
@@ -122,6 +125,7 @@ pub fn footing(
             let mean = load_sum / f64::from(load_n);
             (load_sum, load_n) = (0.0, 0);
             peak = peak.max(mean);
+            records_ok &= (mean / target - 1.0).abs() < ft.load_tolerance;
             history.push(LoadRecord {
                 time: b.sim_time() - t0,
                 bottom: r.geometry.bottom,
@@ -146,7 +150,8 @@ pub fn footing(
             wall_time: start.elapsed().as_secs_f64(),
             load_ratio: Some(r.load / target),
         });
-        let load_ok = (r.load / target - 1.0).abs() < ft.load_tolerance;
+        let load_ok = records_ok && (r.load / target - 1.0).abs() < ft.load_tolerance;
+        records_ok = true;
         held = if load_ok && bal.holds(cfg) {
             held + 1
         } else {
