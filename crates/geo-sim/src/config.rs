@@ -449,6 +449,10 @@ pub struct BackendConfig {
     /// DEM: tangential over normal stiffness k_t / k_n, default 0.25.
     #[serde(default)]
     pub tangential_ratio: Option<f64>,
+    /// DEM: tangential over normal dashpot c_t / c_n, default 0.5 (LAMMPS's and LIGGGHTS's
+    /// `gamma_t = gamma_n / 2`); 0 is YADE's Cundall-Strack law, without one.
+    #[serde(default)]
+    pub tangential_damping: Option<f64>,
     /// DEM: Verlet skin in mean diameters, default 0.1.
     #[serde(default)]
     pub skin: Option<f64>,
@@ -479,6 +483,7 @@ impl Default for BackendConfig {
             safety_factor: None,
             local_damping: None,
             tangential_ratio: None,
+            tangential_damping: None,
             skin: None,
             rotations: Rotations::Auto,
         }
@@ -794,6 +799,9 @@ impl SceneConfig {
         }
         if let Some(a) = b.tangential_ratio {
             check("backend.tangential_ratio", a, 0.0, 10.0, "0 to 10")?;
+        }
+        if let Some(c) = b.tangential_damping {
+            check("backend.tangential_damping", c, 0.0, 10.0, "0 to 10")?;
         }
         if let Some(k) = b.skin {
             check("backend.skin", k, 1e-3, 10.0, "1e-3 to 10 diameters")?;

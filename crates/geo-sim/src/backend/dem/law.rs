@@ -1,5 +1,6 @@
-//! The frictional-Hookean contact law (Cundall & Strack 1979, as YADE's
-//! `Law2_ScGeom_FrictPhys_CundallStrack` plus a normal dashpot).
+//! The frictional-Hookean contact law (Cundall & Strack 1979: YADE's
+//! `Law2_ScGeom_FrictPhys_CundallStrack`, plus normal and tangential dashpots as in
+//! LAMMPS's `gran/hooke/history`).
 //!
 //! For disks i and j with unit normal n from i to j, t = (-n_z, n_x), overlap
 //! delta = r_i + r_j - |x_j - x_i| > 0:
@@ -9,10 +10,14 @@
 //!   LAMMPS's `gran/hooke`, fn is not clamped at zero: clamping ends the collision early and
 //!   raises e (Schwager & Poeschel 2007 measured +60 % at e = 0.2; so did our test). The
 //!   dashpot is only attractive while two disks separate; at rest fn = k_n delta > 0;
-//! - tangential: an incremental spring, `u_s += v_t dt`, `ft = k_t u_s`, capped at
-//!   `|ft| <= mu fn` (the spring is then reset to the cap: sliding), where
-//!   `v_t = (v_j - v_i) . t - omega_j r_j - omega_i r_i` is the sliding velocity of j's
-//!   surface over i's at the contact point;
+//! - tangential: an incremental spring and a dashpot, `u_s += v_t dt`,
+//!   `ft = k_t u_s + c_t v_t` with `c_t = tangential_damping * c_n`, capped at
+//!   `|ft| <= mu fn`; when capped the spring is reset so that spring plus dashpot give the
+//!   cap (sliding), where `v_t = (v_j - v_i) . t - omega_j r_j - omega_i r_i` is the
+//!   sliding velocity of j's surface over i's at the contact point. This is LAMMPS's
+//!   `gran/hooke/history` (and LIGGGHTS's default tangential damping); with `c_t = 0` it is
+//!   YADE's Cundall-Strack law. Without the dashpot a pile whose contacts stick rings on
+//!   its tangential springs, damped only by the local damping;
 //! - the force on i is `-fn n + ft t` (the sign rule of `geo_core::Contact`); the torque on
 //!   each disk is `+r ft` (n x t = 1).
 //!
@@ -31,6 +36,8 @@ pub struct Law {
     pub mu: f64,
     pub mu_floor: f64,
     pub mu_wall: f64,
+    /// Tangential over normal dashpot, c_t / c_n.
+    pub tangential_damping: f64,
 }
 
 /// zeta from the restitution coefficient e (0 <= e <= 1).
@@ -76,11 +83,16 @@ pub fn evaluate(
     let fn_ = law.kn * overlap - cn * vn;
     let vt = vrel[0] * t[0] + vrel[1] * t[1] - spin;
     *us += vt * dt;
-    let mut ft = law.kt * *us;
+    let fd = law.tangential_damping * cn * vt;
+    let mut ft = law.kt * *us + fd;
     let cap = mu * fn_.max(0.0);
     if ft.abs() > cap {
         ft = cap.copysign(ft);
-        *us = if law.kt > 0.0 { ft / law.kt } else { 0.0 };
+        *us = if law.kt > 0.0 {
+            (ft - fd) / law.kt
+        } else {
+            0.0
+        };
     }
     ContactForce {
         fn_,
@@ -114,6 +126,7 @@ mod tests {
             mu: 0.5,
             mu_floor: 0.5,
             mu_wall: 0.0,
+            tangential_damping: 0.0,
         };
         let mut us = 0.0;
         // j slides along +t relative to i: the friction on i points along +t.
@@ -148,5 +161,65 @@ mod tests {
         );
         assert!((c.fn_ - (1e6 * 1e-9 - 2.0 * 1e3 * 10.0)).abs() < 1e-9);
         assert_eq!(c.ft, 0.0);
+    }
+
+    /// The tangential dashpot adds c_t v_t below the cap; at the cap the spring is reset so
+    /// that spring plus dashpot give exactly mu fn (LAMMPS's rescaling), so the next step
+    /// starts from the force the contact carried.
+    #[test]
+    fn tangential_dashpot_below_and_at_the_cap() {
+        let law = Law {
+            kn: 1e6,
+            kt: 2.5e5,
+            zeta: 0.0,
+            mu: 0.5,
+            mu_floor: 0.5,
+            mu_wall: 0.0,
+            tangential_damping: 0.5,
+        };
+        let cn = 100.0; // N s/m
+        let (dt, vt) = (1e-3, 0.01);
+        // Below the cap: ft = k_t v_t dt + 0.5 c_n v_t.
+        let mut us = 0.0;
+        let c = evaluate(&law, 0.5, [1.0, 0.0], 1e-5, [0.0, vt], 0.0, cn, &mut us, dt);
+        let want = 2.5e5 * vt * dt + 0.5 * cn * vt;
+        assert!((c.ft - want).abs() < 1e-12, "{} vs {want}", c.ft);
+        assert!((us - vt * dt).abs() < 1e-18);
+        // Above it (fast sliding): ft = mu fn and k_t us + c_t v_t = ft.
+        let mut us = 0.0;
+        let c = evaluate(
+            &law,
+            0.5,
+            [1.0, 0.0],
+            1e-5,
+            [0.0, 1.0],
+            0.0,
+            cn,
+            &mut us,
+            dt,
+        );
+        assert!((c.ft - 5.0).abs() < 1e-12, "{}", c.ft);
+        assert!(
+            (2.5e5 * us + 0.5 * cn * 1.0 - 5.0).abs() < 1e-12,
+            "us = {us}"
+        );
+        // Without the dashpot the law is YADE's Cundall-Strack spring alone.
+        let plain = Law {
+            tangential_damping: 0.0,
+            ..law
+        };
+        let mut us = 0.0;
+        let c = evaluate(
+            &plain,
+            0.5,
+            [1.0, 0.0],
+            1e-5,
+            [0.0, vt],
+            0.0,
+            cn,
+            &mut us,
+            dt,
+        );
+        assert!((c.ft - 2.5e5 * vt * dt).abs() < 1e-12);
     }
 }

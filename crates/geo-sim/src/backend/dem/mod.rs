@@ -12,16 +12,18 @@
 //! `safety_factor` times it, and a configured `backend.dt` above it is refused.
 //!
 //! **Determinism.** Pair forces are evaluated in parallel (rayon) into a vector in pair
-//! order, then summed onto the disks serially in that order: the result is bit-identical
-//! for any number of threads.
+//! order; each disk then gathers its own, in a fixed order (see `Adjacency`): the result is
+//! bit-identical for any number of threads.
 
 pub mod law;
 pub mod neighbours;
 
 use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
-use self::law::{ContactForce, Law, damping_ratio, evaluate};
+use self::law::{Law, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use super::rapier::tuning::THICKNESS;
 use super::{Backend, FootingReading};
@@ -38,14 +40,6 @@ const BOUNDARIES: [Boundary; 4] = [
     Boundary::Footing,
 ];
 
-/// One disk's contacts with the boundaries, in the order of `BOUNDARIES`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct DiskWalls {
-    state: [WallState; 4],
-    /// Bit k set when `state[k]` is a live contact.
-    touching: u8,
-}
-
 /// Last wall contact of one disk with one boundary.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct WallState {
@@ -55,25 +49,44 @@ struct WallState {
     overlap: f64,
 }
 
+/// What a pair evaluation reads of a disk, in one record (one cache line, not four arrays).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Kin {
+    /// Centre, m; velocity, m/s (at the last half step); spin, rad/s; radius, m.
+    x: [f64; 2],
+    v: [f64; 2],
+    omega: f64,
+    r: f64,
+}
+
+/// A disk's constants for the update, and its centre at the last list build.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Body {
+    /// Mass, kg/m; 1 / m and 1 / I (a multiply in the update, not a divide).
+    m: f64,
+    inv_m: f64,
+    inv_inertia: f64,
+    x_at_build: [f64; 2],
+}
+
 pub struct DemBackend {
-    x: Vec<[f64; 2]>,
-    v: Vec<[f64; 2]>,
-    omega: Vec<f64>,
-    r: Vec<f64>,
-    m: Vec<f64>,
+    kin: Vec<Kin>,
+    body: Vec<Body>,
     pairs: Vec<Pair>,
     /// Per pair: the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m, fixed at list builds.
     pair_cn: Vec<f64>,
     /// The last step's pair forces, in pair order (a reused buffer).
-    pair_force: Vec<ContactForce>,
+    pair_force: Vec<PairForce>,
     adjacency: Adjacency,
     /// The last step's z force of the footing on each disk, N/m (a reused buffer).
     on_footing: Vec<f64>,
-    walls: Vec<DiskWalls>,
-    /// 1 / m and 1 / I per disk (a multiply in the update, not a divide).
-    inv_m: Vec<f64>,
-    inv_inertia: Vec<f64>,
-    x_at_build: Vec<[f64; 2]>,
+    /// Per disk, its contact state with each of `BOUNDARIES`, and bit k set in `touching`
+    /// when state k is a live contact (apart, so that the update of a disk far from every
+    /// boundary reads one byte, not the four states).
+    walls: Vec<[WallState; 4]>,
+    touching: Vec<u8>,
+    /// Set by the update when a disk has moved more than skin / 2 since the list build.
+    rebuild_due: AtomicBool,
     law: Law,
     dt: f64,
     dt_critical: f64,
@@ -111,6 +124,7 @@ impl DemBackend {
             mu,
             mu_floor: cfg.domain.floor_friction_angle.map_or(mu, f64::tan),
             mu_wall: cfg.domain.wall_friction_angle.tan(),
+            tangential_damping: b.tangential_damping.unwrap_or(0.5),
         };
         let r: Vec<f64> = cloud.iter().map(|d| d.radius).collect();
         let m: Vec<f64> = r
@@ -139,22 +153,31 @@ impl DemBackend {
             Some(dt) => dt,
             None => safety * dt_critical,
         };
-        let x: Vec<[f64; 2]> = cloud.iter().map(|d| [d.x, d.z]).collect();
+        let kin: Vec<Kin> = cloud
+            .iter()
+            .map(|d| Kin {
+                x: [d.x, d.z],
+                r: d.radius,
+                ..Kin::default()
+            })
+            .collect();
+        let body = kin
+            .iter()
+            .zip(&m)
+            .map(|(k, &m)| Body {
+                m,
+                inv_m: 1.0 / m,
+                inv_inertia: 1.0 / (0.5 * m * k.r * k.r),
+                x_at_build: k.x,
+            })
+            .collect();
         let skin = b.skin.unwrap_or(0.1) * p.diameter;
         let mut b = Self {
-            v: vec![[0.0; 2]; x.len()],
-            omega: vec![0.0; x.len()],
-            walls: vec![DiskWalls::default(); x.len()],
-            inv_m: m.iter().map(|m| 1.0 / m).collect(),
-            inv_inertia: m
-                .iter()
-                .zip(&r)
-                .map(|(m, r)| 1.0 / (0.5 * m * r * r))
-                .collect(),
-            x_at_build: x.clone(),
-            x,
-            r,
-            m,
+            walls: vec![[WallState::default(); 4]; kin.len()],
+            touching: vec![0; kin.len()],
+            rebuild_due: AtomicBool::new(false),
+            kin,
+            body,
             pairs: Vec::new(),
             pair_cn: Vec::new(),
             pair_force: Vec::new(),
@@ -188,42 +211,40 @@ impl DemBackend {
     }
 
     fn maybe_rebuild(&mut self) {
-        let half = 0.5 * self.skin;
-        let moved = self
-            .x
-            .iter()
-            .zip(&self.x_at_build)
-            .any(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) > half * half);
-        if moved {
+        if self.rebuild_due.swap(false, Ordering::Relaxed) {
             self.rebuild();
         }
     }
 
     /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
     fn rebuild(&mut self) {
-        self.pairs = build_pairs(&self.x, &self.r, self.skin, &self.pairs);
-        self.x_at_build.clone_from(&self.x);
-        let (m, law) = (&self.m, &self.law);
+        let x: Vec<[f64; 2]> = self.kin.iter().map(|k| k.x).collect();
+        let r: Vec<f64> = self.kin.iter().map(|k| k.r).collect();
+        self.pairs = build_pairs(&x, &r, self.skin, &self.pairs);
+        for (b, x) in self.body.iter_mut().zip(x) {
+            b.x_at_build = x;
+        }
+        let (body, law) = (&self.body, &self.law);
         self.pair_cn = self
             .pairs
             .iter()
             .map(|p| {
-                let (mi, mj) = (m[p.i as usize], m[p.j as usize]);
+                let (mi, mj) = (body[p.i as usize].m, body[p.j as usize].m);
                 2.0 * law.zeta * (mi * mj / (mi + mj) * law.kn).sqrt()
             })
             .collect();
-        self.adjacency = Adjacency::of(&self.pairs, self.x.len());
+        self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
         // Zeros: a pair apart leaves its slot untouched (see `one_step`).
         self.pair_force.clear();
         self.pair_force
-            .resize(self.pairs.len(), ContactForce::default());
+            .resize(self.pairs.len(), PairForce::default());
     }
 
     fn one_step(&mut self) {
         self.maybe_rebuild();
         let dt = self.dt;
         let law = self.law;
-        let (x, v, omega, r) = (&self.x, &self.v, &self.omega, &self.r);
+        let kin = &self.kin;
         // Pair forces, in parallel, into the pair-ordered buffer.
         self.pairs
             .par_iter_mut()
@@ -231,44 +252,42 @@ impl DemBackend {
             .zip(self.pair_cn.par_iter())
             .with_min_len(1024)
             .for_each(|((p, out), &cn)| {
-                let (i, j) = (p.i as usize, p.j as usize);
-                let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
+                let (a, b) = (&kin[p.i as usize], &kin[p.j as usize]);
+                let d = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
                 // Most listed pairs are apart: test the squared distance before any root
                 // (libm's hypot was a quarter of the step time).
                 let d2 = d[0] * d[0] + d[1] * d[1];
-                let reach = r[i] + r[j];
+                let reach = a.r + b.r;
                 if d2 >= reach * reach || d2 <= 0.0 {
                     // Apart (or coincident): not a contact. Most listed pairs are, step
                     // after step: write only what changes (memory traffic is the cost).
-                    if p.fn_ != 0.0 || p.ft != 0.0 || p.us != 0.0 {
-                        *p = Pair {
-                            i: p.i,
-                            j: p.j,
-                            ..Pair::default()
-                        };
-                        *out = ContactForce::default();
+                    // A contact always had an overlap > 0.
+                    if out.overlap != 0.0 || p.us != 0.0 {
+                        p.us = 0.0;
+                        *out = PairForce::default();
                     }
                     return;
                 }
                 let dist = d2.sqrt();
                 let overlap = reach - dist;
                 let nrm = [d[0] / dist, d[1] / dist];
-                let vrel = [v[j][0] - v[i][0], v[j][1] - v[i][1]];
-                let spin = omega[i] * r[i] + omega[j] * r[j];
+                let vrel = [b.v[0] - a.v[0], b.v[1] - a.v[1]];
+                let spin = a.omega * a.r + b.omega * b.r;
                 let c = evaluate(&law, law.mu, nrm, overlap, vrel, spin, cn, &mut p.us, dt);
-                p.fn_ = c.fn_;
-                p.ft = c.ft;
-                p.overlap = overlap;
-                *out = c;
+                *out = PairForce {
+                    f: c.f,
+                    fn_: c.fn_,
+                    ft: c.ft,
+                    overlap,
+                };
             });
-        // Per disk, in parallel: its pair forces gathered in pair order (the order a serial
-        // scatter over the pairs would add them: bit-identical for any thread count), its
-        // walls and footing, local damping and the leapfrog update.
+        // Per disk, in parallel: its pair forces gathered in a fixed order (bit-identical
+        // for any thread count), its walls and footing, local damping and the leapfrog
+        // update, which also flags the next list build.
         let domain = self.domain;
         let footing = self.footing.as_ref().map(|f| (f.geometry, f.mu, f.vz));
         let (pf, adj) = (&self.pair_force, &self.adjacency);
-        let (m, g) = (&self.m, self.gravity);
-        let (inv_m, inv_inertia) = (&self.inv_m, &self.inv_inertia);
+        let g = self.gravity;
         let d = self.local_damping;
         // YADE's `cundallDamping2nd`: the sign is taken against the on-step velocity
         // v(t) ~ v(t - dt/2) + a dt / 2, not the half-step one, which lags a fast
@@ -276,105 +295,147 @@ impl DemBackend {
         let damp =
             |f: f64, v: f64, inv: f64| f * (1.0 - d * (f * (v + 0.5 * dt * f * inv)).signum());
         let rotations = self.rotations;
-        // Reads of x, v, omega above are done: the update may now write them.
-        let (xs, vs, ws) = (&mut self.x, &mut self.v, &mut self.omega);
-        let walls = &mut self.walls;
+        let (half_skin2, due) = ((0.5 * self.skin).powi(2), &self.rebuild_due);
+        // Reads of the disks above are done: the update may now write them.
+        let (walls, touching) = (&mut self.walls, &mut self.touching);
         let on_footing = &mut self.on_footing;
-        on_footing.resize(xs.len(), 0.0);
-        xs.par_iter_mut()
-            .zip(vs.par_iter_mut())
-            .zip(ws.par_iter_mut())
+        on_footing.resize(self.kin.len(), 0.0);
+        self.kin
+            .par_iter_mut()
+            .zip(self.body.par_iter())
             .zip(walls.par_iter_mut())
+            .zip(touching.par_iter_mut())
             .zip(on_footing.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each(|(i, ((((xi, vi), wi), wall), fz_footing))| {
-                let mut f = [0.0, -m[i] * g];
-                let mut tq = 0.0;
-                for &(k, first) in adj.of_disk(i) {
-                    // A pair apart holds zeros: adding them changes nothing.
-                    let c = &pf[k as usize];
-                    if first {
-                        f[0] += c.f[0];
-                        f[1] += c.f[1];
-                    } else {
-                        f[0] -= c.f[0];
-                        f[1] -= c.f[1];
-                    }
-                    tq += r[i] * c.ft;
+            .for_each(|(i, ((((k, b), wall), live), fz_footing))| {
+                let mut f = [0.0, -b.m * g];
+                let mut ft_sum = 0.0;
+                // A pair apart holds zeros: adding them changes nothing. The torque of
+                // each contact is +r ft on both disks (`law`).
+                for c in &pf[adj.own(i)] {
+                    f[0] += c.f[0];
+                    f[1] += c.f[1];
+                    ft_sum += c.ft;
                 }
-                let (fw, tw, ff) =
-                    boundary_forces(&law, &domain, footing, wall, *xi, *vi, *wi, r[i], m[i], dt);
+                for &k in adj.other(i) {
+                    let c = &pf[k as usize];
+                    f[0] -= c.f[0];
+                    f[1] -= c.f[1];
+                    ft_sum += c.ft;
+                }
+                let tq = k.r * ft_sum;
+                // Most disks are far from every boundary: skip the four tests.
+                let (fw, tw, ff) = if *live == 0 && clear(&domain, footing, k.x, k.r) {
+                    ([0.0; 2], 0.0, 0.0)
+                } else {
+                    let disk = (k.x, k.v, k.omega, k.r, b.m);
+                    boundary_forces(&law, &domain, footing, wall, live, disk, dt)
+                };
                 *fz_footing = ff;
-                let fx = damp(f[0] + fw[0], vi[0], inv_m[i]);
-                let fz = damp(f[1] + fw[1], vi[1], inv_m[i]);
-                vi[0] += dt * fx * inv_m[i];
-                vi[1] += dt * fz * inv_m[i];
-                xi[0] += dt * vi[0];
-                xi[1] += dt * vi[1];
+                let fx = damp(f[0] + fw[0], k.v[0], b.inv_m);
+                let fz = damp(f[1] + fw[1], k.v[1], b.inv_m);
+                k.v[0] += dt * fx * b.inv_m;
+                k.v[1] += dt * fz * b.inv_m;
+                k.x[0] += dt * k.v[0];
+                k.x[1] += dt * k.v[1];
+                let x0 = b.x_at_build;
+                if (k.x[0] - x0[0]).powi(2) + (k.x[1] - x0[1]).powi(2) > half_skin2 {
+                    due.store(true, Ordering::Relaxed);
+                }
                 if rotations {
-                    let t = damp(tq + tw, *wi, inv_inertia[i]);
-                    *wi += dt * t * inv_inertia[i];
+                    let t = damp(tq + tw, k.omega, b.inv_inertia);
+                    k.omega += dt * t * b.inv_inertia;
                 }
             });
         if let Some(f) = self.footing.as_mut() {
             // Summed in disk order: deterministic. The soil pushes the footing up.
             f.load = -self.on_footing.iter().sum::<f64>();
-            f.contacts = self.walls.iter().filter(|w| w.state[3].fn_ != 0.0).count();
+            f.contacts = self.touching.iter().filter(|t| *t & 1 << 3 != 0).count();
             f.geometry.bottom += f.vz * dt;
         }
         self.steps += 1;
     }
 }
 
-/// For each disk, the pairs it belongs to, in pair order, flagged when it is the pair's i.
+/// One pair's force of the last step, in pair order (zeros while the pair is apart).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct PairForce {
+    /// Force on i, N/m (j gets its opposite).
+    f: [f64; 2],
+    fn_: f64,
+    ft: f64,
+    /// m, > 0 for a contact.
+    overlap: f64,
+}
+
+/// For each disk, the pairs it belongs to: those where it is i form one run of the list
+/// (sorted by i), those where it is j an index list in pair order. The gather reads the
+/// first without a branch on the side (which was mispredicted half the time).
 #[derive(Debug, Clone, Default)]
 struct Adjacency {
+    /// Pairs `own[d]..own[d + 1]` have i = d.
+    own: Vec<u32>,
+    /// `other[start[d]..start[d + 1]]` are the pairs with j = d.
     start: Vec<u32>,
-    items: Vec<(u32, bool)>,
+    other: Vec<u32>,
 }
 
 impl Adjacency {
     fn of(pairs: &[Pair], n: usize) -> Self {
+        let mut own = vec![0u32; n + 1];
         let mut start = vec![0u32; n + 1];
         for p in pairs {
-            start[p.i as usize + 1] += 1;
+            own[p.i as usize + 1] += 1;
             start[p.j as usize + 1] += 1;
         }
         for k in 0..n {
+            own[k + 1] += own[k];
             start[k + 1] += start[k];
         }
         let mut fill: Vec<u32> = start[..n].to_vec();
-        let mut items = vec![(0u32, false); 2 * pairs.len()];
+        let mut other = vec![0u32; pairs.len()];
         for (k, p) in pairs.iter().enumerate() {
-            for (d, first) in [(p.i, true), (p.j, false)] {
-                let at = &mut fill[d as usize];
-                items[*at as usize] = (k as u32, first);
-                *at += 1;
-            }
+            let at = &mut fill[p.j as usize];
+            other[*at as usize] = k as u32;
+            *at += 1;
         }
-        Self { start, items }
+        Self { own, start, other }
     }
 
-    fn of_disk(&self, i: usize) -> &[(u32, bool)] {
-        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    fn own(&self, i: usize) -> std::ops::Range<usize> {
+        self.own[i] as usize..self.own[i + 1] as usize
     }
+
+    fn other(&self, i: usize) -> &[u32] {
+        &self.other[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+/// True when a disk (centre `x`, radius `r`, m) cannot touch the floor, a wall or the
+/// footing: a cheap box test before `boundary_forces`.
+#[inline]
+fn clear(domain: &Domain, footing: Option<(Footing, f64, f64)>, x: [f64; 2], r: f64) -> bool {
+    let box_clear = x[1] > r && x[0] - r > domain.left() && x[0] + r < domain.right();
+    box_clear
+        && footing.is_none_or(|(g, _, _)| {
+            x[0] + r < g.x - g.half_width
+                || x[0] - r > g.x + g.half_width
+                || x[1] + r < g.bottom
+                || x[1] - r > g.bottom + g.height
+        })
 }
 
 /// The walls' and the footing's force (N/m) and torque on one disk, updating its contact
 /// states; the third value is the z force of the footing on the disk (N/m).
-#[allow(clippy::too_many_arguments)]
 #[inline]
 fn boundary_forces(
     law: &Law,
     domain: &Domain,
     footing: Option<(Footing, f64, f64)>,
-    walls: &mut DiskWalls,
-    x: [f64; 2],
-    v: [f64; 2],
-    omega: f64,
-    r: f64,
-    m: f64,
+    walls: &mut [WallState; 4],
+    touching: &mut u8,
+    (x, v, omega, r, m): ([f64; 2], [f64; 2], f64, f64, f64),
     dt: f64,
 ) -> ([f64; 2], f64, f64) {
     let mut fsum = [0.0; 2];
@@ -395,14 +456,14 @@ fn boundary_forces(
             // Apart: a contact no more. The state is touched only when it was one: most
             // disks never meet a wall, and reading or rewriting four states per disk per
             // step is memory traffic (the `touching` bits say which are live).
-            if walls.touching & bit != 0 {
-                walls.state[k] = WallState::default();
-                walls.touching &= !bit;
+            if *touching & bit != 0 {
+                walls[k] = WallState::default();
+                *touching &= !bit;
             }
             continue;
         };
-        walls.touching |= bit;
-        let w = &mut walls.state[k];
+        *touching |= bit;
+        let w = &mut walls[k];
         // The boundary is a partner of infinite mass moving at its own velocity.
         let vrel = [-v[0], vb - v[1]];
         w.overlap = overlap;
@@ -444,16 +505,19 @@ impl Backend for DemBackend {
     }
 
     fn disks(&self) -> Vec<Disk> {
-        (0..self.x.len())
-            .map(|i| Disk {
+        self.kin
+            .iter()
+            .zip(&self.body)
+            .enumerate()
+            .map(|(i, (k, b))| Disk {
                 id: i as u32,
-                x: self.x[i][0],
-                z: self.x[i][1],
-                radius: self.r[i],
-                mass: self.m[i],
-                vx: self.v[i][0],
-                vz: self.v[i][1],
-                omega: self.omega[i],
+                x: k.x[0],
+                z: k.x[1],
+                radius: k.r,
+                mass: b.m,
+                vx: k.v[0],
+                vz: k.v[1],
+                omega: k.omega,
             })
             .collect()
     }
@@ -465,11 +529,11 @@ impl Backend for DemBackend {
         // has moved the disks by v dt since, a relative change of order v dt / D.
         let walls_of = |i: usize, contacts: &mut Vec<Contact>| {
             for (k, b) in BOUNDARIES.iter().enumerate() {
-                let w = self.walls[i].state[k];
+                let w = self.walls[i][k];
                 if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
                     continue;
                 }
-                let a = self.x[i];
+                let a = self.kin[i].x;
                 // The footing has moved by vz dt since the forces: its geometry is rebuilt
                 // from the overlap, so point and overlap agree with the force.
                 let towards = match (b, &self.footing) {
@@ -480,7 +544,7 @@ impl Backend for DemBackend {
                 let Some(([nx, nz], _)) = towards else {
                     continue;
                 };
-                let gap = self.r[i] - w.overlap;
+                let gap = self.kin[i].r - w.overlap;
                 contacts.push(Contact {
                     i: i as u32,
                     j: Partner::Boundary(*b),
@@ -494,31 +558,29 @@ impl Backend for DemBackend {
                 });
             }
         };
-        let mut pk = 0;
-        for i in 0..self.x.len() {
-            while pk < self.pairs.len() && self.pairs[pk].i as usize == i {
-                let p = self.pairs[pk];
-                pk += 1;
-                if p.overlap <= 0.0 || (p.fn_ == 0.0 && p.ft == 0.0) {
-                    continue;
-                }
-                let (a, b) = (self.x[i], self.x[p.j as usize]);
-                let (dx, dz) = (b[0] - a[0], b[1] - a[1]);
-                let dist = dx.hypot(dz);
-                let (nx, nz) = (dx / dist, dz / dist);
-                let s = self.r[i] - 0.5 * p.overlap;
-                contacts.push(Contact {
-                    i: i as u32,
-                    j: Partner::Disk(p.j),
-                    px: a[0] + s * nx,
-                    pz: a[1] + s * nz,
-                    nx,
-                    nz,
-                    fn_: p.fn_,
-                    ft: p.ft,
-                    overlap: p.overlap,
-                });
+        for (p, c) in self.pairs.iter().zip(&self.pair_force) {
+            if c.overlap <= 0.0 || (c.fn_ == 0.0 && c.ft == 0.0) {
+                continue;
             }
+            let i = p.i as usize;
+            let (a, b) = (self.kin[i].x, self.kin[p.j as usize].x);
+            let (dx, dz) = (b[0] - a[0], b[1] - a[1]);
+            let dist = dx.hypot(dz);
+            let (nx, nz) = (dx / dist, dz / dist);
+            let s = self.kin[i].r - 0.5 * c.overlap;
+            contacts.push(Contact {
+                i: i as u32,
+                j: Partner::Disk(p.j),
+                px: a[0] + s * nx,
+                pz: a[1] + s * nz,
+                nx,
+                nz,
+                fn_: c.fn_,
+                ft: c.ft,
+                overlap: c.overlap,
+            });
+        }
+        for i in 0..self.kin.len() {
             walls_of(i, &mut contacts);
         }
         contacts.sort_by_key(|c| (c.i, c.j.code()));
@@ -534,15 +596,16 @@ impl Backend for DemBackend {
             ("kn_used", self.law.kn),
             ("kt", self.law.kt),
             ("damping_ratio", self.law.zeta),
+            ("tangential_damping", self.law.tangential_damping),
             ("local_damping", self.local_damping),
         ]
     }
 
     fn add_footing(&mut self, footing: Footing, mu: f64) {
         self.rotations |= mu > 0.0;
-        for w in &mut self.walls {
-            w.state[3] = WallState::default();
-            w.touching &= !(1 << 3);
+        for (w, t) in self.walls.iter_mut().zip(&mut self.touching) {
+            w[3] = WallState::default();
+            *t &= !(1 << 3);
         }
         self.footing = Some(DemFooting {
             geometry: footing,
@@ -603,11 +666,12 @@ mod tests {
             },
         ];
         let mut b = DemBackend::new(&cfg, &cloud, 0).unwrap();
-        b.v = vec![[0.5, 0.0], [-0.5, 0.0]];
+        b.kin[0].v = [0.5, 0.0];
+        b.kin[1].v = [-0.5, 0.0];
         // Contact lasts pi / omega_d ~ 1e-3 s: 0.01 s sees it through.
         let steps = (0.01 / b.dt) as u64;
         b.step(steps);
-        b.v[1][0] - b.v[0][0]
+        b.kin[1].v[0] - b.kin[0].v[0]
     }
 
     /// The rebound matches the restitution the dashpot was built from, with a first-order

@@ -2,17 +2,14 @@
 //! r_i + r_j + skin; the list is rebuilt only when some disk has moved more than skin / 2
 //! since the last build, so no contact can be missed in between.
 
-/// A candidate pair, i < j, with its tangential spring and last forces.
+/// A candidate pair, i < j, with its tangential spring (the only state a contact carries
+/// from step to step: its forces are recomputed, see `super::PairForce`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Pair {
     pub i: u32,
     pub j: u32,
     /// Tangential spring displacement, m.
     pub us: f64,
-    /// Last normal and tangential force, N/m, and the overlap they came with, m.
-    pub fn_: f64,
-    pub ft: f64,
-    pub overlap: f64,
 }
 
 /// All pairs within `r_i + r_j + skin`, sorted by (i, j), carrying over the springs of the
@@ -95,9 +92,6 @@ pub fn build_pairs(x: &[[f64; 2]], r: &[f64], skin: f64, old: &[Pair]) -> Vec<Pa
         }
         if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
             p.us = old[k].us;
-            p.fn_ = old[k].fn_;
-            p.ft = old[k].ft;
-            p.overlap = old[k].overlap;
         }
     }
     pairs
