@@ -26,6 +26,10 @@ fn footing_scene(kind: &str, extra: &[&str]) -> SceneConfig {
     ];
     if kind == "dem" {
         o.push("particles.youngs_modulus=1e7".into());
+        // YADE's quasi-static damping: with the default 0.05 the interval-mean load of this
+        // shallow frictionless packing rattles by +-4 % around the target at rest (measured),
+        // twice the tolerance the servo is held to.
+        o.push("backend.local_damping=0.2".into());
     }
     o.extend(extra.iter().map(|s| s.to_string()));
     SceneConfig::from_toml_str(&text, "footing test", &o).expect("valid footing scene")

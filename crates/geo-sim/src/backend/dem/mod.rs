@@ -88,7 +88,11 @@ pub struct DemBackend {
     /// Set by the update when a disk has moved more than skin / 2 since the list build.
     rebuild_due: AtomicBool,
     law: Law,
+    /// The scene's law and step, which `set_stiffness_scale` scales from.
+    full: (Law, f64),
     dt: f64,
+    /// Simulated time, s (the step changes with the stiffness scale).
+    time: f64,
     dt_critical: f64,
     safety: f64,
     local_damping: f64,
@@ -184,10 +188,12 @@ impl DemBackend {
             adjacency: Adjacency::default(),
             on_footing: Vec::new(),
             law,
+            full: (law, dt),
             dt,
+            time: 0.0,
             dt_critical,
             safety,
-            local_damping: b.local_damping.unwrap_or(0.2),
+            local_damping: b.local_damping.unwrap_or(0.05),
             skin,
             rotations: mu > 0.0
                 || law.mu_floor > 0.0
@@ -205,9 +211,32 @@ impl DemBackend {
         Ok(b)
     }
 
-    /// The critical step, s.
+    /// The critical step at the scene's stiffness, s.
     pub fn dt_critical(&self) -> f64 {
         self.dt_critical
+    }
+
+    /// Sets YADE's local damping coefficient d (0 <= d < 1).
+    pub fn set_local_damping(&mut self, d: f64) {
+        self.local_damping = d;
+    }
+
+    /// Runs with k_n, k_t = `scale` x the scene's, their dashpots at the same damping
+    /// ratios (c ~ sqrt(k)) and the step at the same fraction of the critical step
+    /// (dt ~ 1 / sqrt(k)). Tangential springs keep their force, not their displacement:
+    /// in a packing at rest the forces are set by equilibrium, and a spring force scaled
+    /// with k would pass the Coulomb cap and make the packing slip.
+    pub fn set_stiffness_scale(&mut self, scale: f64) {
+        let (law, dt) = self.full;
+        let keep = self.law.kt / (law.kt * scale);
+        if keep.is_finite() && keep != 1.0 {
+            self.pairs.iter_mut().for_each(|p| p.us *= keep);
+            self.walls.iter_mut().flatten().for_each(|w| w.us *= keep);
+        }
+        self.law.kn = law.kn * scale;
+        self.law.kt = law.kt * scale;
+        self.dt = dt / scale.sqrt();
+        self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
     }
 
     fn maybe_rebuild(&mut self) {
@@ -224,15 +253,7 @@ impl DemBackend {
         for (b, x) in self.body.iter_mut().zip(x) {
             b.x_at_build = x;
         }
-        let (body, law) = (&self.body, &self.law);
-        self.pair_cn = self
-            .pairs
-            .iter()
-            .map(|p| {
-                let (mi, mj) = (body[p.i as usize].m, body[p.j as usize].m);
-                2.0 * law.zeta * (mi * mj / (mi + mj) * law.kn).sqrt()
-            })
-            .collect();
+        self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
         self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
         // Zeros: a pair apart leaves its slot untouched (see `one_step`).
         self.pair_force.clear();
@@ -355,7 +376,19 @@ impl DemBackend {
             f.geometry.bottom += f.vz * dt;
         }
         self.steps += 1;
+        self.time += dt;
     }
+}
+
+/// Per pair, the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m.
+fn pair_dashpots(pairs: &[Pair], body: &[Body], law: &Law) -> Vec<f64> {
+    pairs
+        .iter()
+        .map(|p| {
+            let (mi, mj) = (body[p.i as usize].m, body[p.j as usize].m);
+            2.0 * law.zeta * (mi * mj / (mi + mj) * law.kn).sqrt()
+        })
+        .collect()
 }
 
 /// One pair's force of the last step, in pair order (zeros while the pair is apart).
@@ -501,7 +534,7 @@ impl Backend for DemBackend {
     }
 
     fn sim_time(&self) -> f64 {
-        self.steps as f64 * self.dt
+        self.time
     }
 
     fn disks(&self) -> Vec<Disk> {
@@ -701,6 +734,37 @@ mod tests {
         let bad = scene(&[&format!("backend.dt={}", 2.0 * crit)]);
         let e = DemBackend::new(&bad, &cloud, 1).err().unwrap().to_string();
         assert!(e.contains("backend.dt") && e.contains("critical"), "{e}");
+    }
+
+    /// Scaling the stiffness keeps the tangential force a contact carries, scales the step
+    /// as 1 / sqrt(k), and the simulated time runs on with the new step.
+    #[test]
+    fn a_stiffness_scale_keeps_tangential_forces_and_the_step_fraction() {
+        let cfg = scene(&["gravity.g=0.001"]);
+        let cloud = [
+            DiskInit {
+                x: -0.004999,
+                z: 0.1,
+                radius: 0.005,
+            },
+            DiskInit {
+                x: 0.004999,
+                z: 0.1,
+                radius: 0.005,
+            },
+        ];
+        let mut b = DemBackend::new(&cfg, &cloud, 0).unwrap();
+        assert_eq!(b.pairs.len(), 1);
+        b.pairs[0].us = 1e-9;
+        let (dt, ft) = (b.dt(), b.law.kt * b.pairs[0].us);
+        b.set_stiffness_scale(0.01);
+        assert!((b.dt() / dt - 10.0).abs() < 1e-12);
+        assert!((b.law.kt * b.pairs[0].us / ft - 1.0).abs() < 1e-12);
+        b.step(3);
+        assert!((b.sim_time() - 3.0 * b.dt()).abs() < 1e-15);
+        b.set_stiffness_scale(1.0);
+        assert!((b.dt() / dt - 1.0).abs() < 1e-12);
+        assert!((b.law.kn - cfg.particles.youngs_modulus * THICKNESS).abs() < 1e-6);
     }
 
     /// Forces are summed in a fixed order: any number of threads gives the same bits.
