@@ -10,7 +10,7 @@ mod common;
 use common::{no_progress, scene_toml};
 use mesogeo::geo_core::{Boundary, Partner};
 use mesogeo::geo_sim::SceneConfig;
-use mesogeo::geo_sim::scene::footing::footing;
+use mesogeo::geo_sim::scene::footing::{RECORDS_PER_CHECK, footing};
 
 const BACKENDS: [&str; 2] = ["rapier", "dem"];
 
@@ -60,7 +60,7 @@ fn the_load_is_reached_held_and_carried_to_the_floor() {
         let hold = f64::from(cfg.settle.consecutive_checks) * cfg.settle.check_interval;
         // The records of the held checks' intervals (the one at end - hold closed the
         // interval of the check before them).
-        let record = cfg.settle.check_interval / 10.0;
+        let record = cfg.settle.check_interval / RECORDS_PER_CHECK as f64;
         let tail: Vec<_> = o
             .history
             .iter()

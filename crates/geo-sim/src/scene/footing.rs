@@ -80,7 +80,9 @@ pub fn footing(
     let t0 = b.sim_time();
     let first_step = b.steps();
     let check = ((cfg.settle.check_interval / dt).round() as u64).max(1);
-    let record = (check / 10).max(1);
+    // A record is what a load cell filtered at 5 / check_interval reads: shorter means
+    // carry the rattling of single grains (+-2 % on a 300-disk DEM packing at rest).
+    let record = (check / RECORDS_PER_CHECK).max(1);
     let max_steps = (cfg.settle.max_sim_time / dt).ceil() as u64;
     let floor_limit = 2.0 * cfg.particles.max_radius();
     let mut history = Vec::new();
@@ -199,6 +201,12 @@ pub fn servo_velocity(
         return -ft.speed;
     }
     let err = target - load;
+    // Within half the tolerance the footing holds still: the load of a packing at rest
+    // rattles by a few per cent (grains settling under the footing), and a servo chasing
+    // that noise pumps it (measured on the DEM: interval means 4 % over the target).
+    if err.abs() < 0.5 * ft.load_tolerance * target {
+        return 0.0;
+    }
     // Within `SLOWDOWN` of the target the top speed falls with the error: grains pushed at
     // full speed carry momentum that would otherwise pass the target when the footing
     // stops (measured on the DEM: +2.8 % without it).
@@ -206,6 +214,9 @@ pub fn servo_velocity(
     let down = ft.servo_gain * err / stiffness / dt;
     -down.clamp(-cap, cap)
 }
+
+/// Load records per settle check.
+pub const RECORDS_PER_CHECK: u64 = 5;
 
 /// The fraction of the target load over which the servo slows down.
 const SLOWDOWN: f64 = 0.2;
