@@ -169,4 +169,7 @@ fn main() {
             soft = false;
         }
     }
+    for (k, v) in b.settings() {
+        println!("{k} = {v:.4e}");
+    }
 }

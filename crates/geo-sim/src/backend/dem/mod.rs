@@ -70,8 +70,13 @@ struct Body {
 }
 
 pub struct DemBackend {
+    /// Per slot: the disk's state, its constants and its id (its index in the cloud). Slots
+    /// are re-sorted along the cell grid at every list build, so that the disks a pair or
+    /// a gather reads sit near each other in memory (a shuffled lattice ran 1.7x slower on
+    /// 2 threads); the outside sees ids only.
     kin: Vec<Kin>,
     body: Vec<Body>,
+    id: Vec<u32>,
     pairs: Vec<Pair>,
     /// Per pair: the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m, fixed at list builds.
     pair_cn: Vec<f64>,
@@ -87,6 +92,8 @@ pub struct DemBackend {
     touching: Vec<u8>,
     /// Set by the update when a disk has moved more than skin / 2 since the list build.
     rebuild_due: AtomicBool,
+    /// Verlet list builds so far (LAMMPS's "Neighbor list builds").
+    builds: u64,
     law: Law,
     /// The scene's law and step, which `set_stiffness_scale` scales from.
     full: (Law, f64),
@@ -180,6 +187,8 @@ impl DemBackend {
             walls: vec![[WallState::default(); 4]; kin.len()],
             touching: vec![0; kin.len()],
             rebuild_due: AtomicBool::new(false),
+            builds: 0,
+            id: (0..kin.len() as u32).collect(),
             kin,
             body,
             pairs: Vec::new(),
@@ -247,6 +256,8 @@ impl DemBackend {
 
     /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
     fn rebuild(&mut self) {
+        self.builds += 1;
+        self.sort_slots();
         let x: Vec<[f64; 2]> = self.kin.iter().map(|k| k.x).collect();
         let r: Vec<f64> = self.kin.iter().map(|k| k.r).collect();
         self.pairs = build_pairs(&x, &r, self.skin, &self.pairs);
@@ -259,6 +270,59 @@ impl DemBackend {
         self.pair_force.clear();
         self.pair_force
             .resize(self.pairs.len(), PairForce::default());
+    }
+
+    /// Puts the slots in the order of the cells of side 2 r_max + skin (rows of z, then x),
+    /// carrying every per-slot array and the pairs' springs along. A pair whose ends swap
+    /// order flips its normal, and with it the sign of its tangential spring.
+    fn sort_slots(&mut self) {
+        let n = self.kin.len();
+        if n < 2 {
+            return;
+        }
+        let h = 2.0 * self.kin.iter().map(|k| k.r).fold(0.0, f64::max) + self.skin;
+        let x0 = self
+            .kin
+            .iter()
+            .map(|k| k.x[0])
+            .fold(f64::INFINITY, f64::min);
+        let z0 = self
+            .kin
+            .iter()
+            .map(|k| k.x[1])
+            .fold(f64::INFINITY, f64::min);
+        let cell = |k: &Kin| {
+            (
+                ((k.x[1] - z0) / h).floor() as i64,
+                ((k.x[0] - x0) / h).floor() as i64,
+            )
+        };
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        perm.sort_by_key(|&s| (cell(&self.kin[s as usize]), s));
+        if perm.iter().enumerate().all(|(q, &s)| q == s as usize) {
+            return;
+        }
+        let mut inv = vec![0u32; n];
+        for (q, &s) in perm.iter().enumerate() {
+            inv[s as usize] = q as u32;
+        }
+        fn gather<T: Copy>(v: &[T], perm: &[u32]) -> Vec<T> {
+            perm.iter().map(|&s| v[s as usize]).collect()
+        }
+        self.kin = gather(&self.kin, &perm);
+        self.body = gather(&self.body, &perm);
+        self.id = gather(&self.id, &perm);
+        self.walls = gather(&self.walls, &perm);
+        self.touching = gather(&self.touching, &perm);
+        for p in &mut self.pairs {
+            let (a, b) = (inv[p.i as usize], inv[p.j as usize]);
+            if a < b {
+                (p.i, p.j) = (a, b);
+            } else {
+                (p.i, p.j, p.us) = (b, a, -p.us);
+            }
+        }
+        self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
     }
 
     fn one_step(&mut self) {
@@ -538,12 +602,13 @@ impl Backend for DemBackend {
     }
 
     fn disks(&self) -> Vec<Disk> {
-        self.kin
+        let mut d: Vec<Disk> = self
+            .kin
             .iter()
             .zip(&self.body)
-            .enumerate()
-            .map(|(i, (k, b))| Disk {
-                id: i as u32,
+            .zip(&self.id)
+            .map(|((k, b), &id)| Disk {
+                id,
                 x: k.x[0],
                 z: k.x[1],
                 radius: k.r,
@@ -552,7 +617,9 @@ impl Backend for DemBackend {
                 vz: k.v[1],
                 omega: k.omega,
             })
-            .collect()
+            .collect();
+        d.sort_unstable_by_key(|d| d.id);
+        d
     }
 
     fn snapshot(&self) -> Snapshot {
@@ -579,7 +646,7 @@ impl Backend for DemBackend {
                 };
                 let gap = self.kin[i].r - w.overlap;
                 contacts.push(Contact {
-                    i: i as u32,
+                    i: self.id[i],
                     j: Partner::Boundary(*b),
                     px: a[0] + gap * nx,
                     pz: a[1] + gap * nz,
@@ -601,13 +668,20 @@ impl Backend for DemBackend {
             let dist = dx.hypot(dz);
             let (nx, nz) = (dx / dist, dz / dist);
             let s = self.kin[i].r - 0.5 * c.overlap;
+            // Seen from the lower id (the normal flips with the order; fn, ft do not).
+            let (a_id, b_id) = (self.id[i], self.id[p.j as usize]);
+            let (lo, hi, sign) = if a_id < b_id {
+                (a_id, b_id, 1.0)
+            } else {
+                (b_id, a_id, -1.0)
+            };
             contacts.push(Contact {
-                i: i as u32,
-                j: Partner::Disk(p.j),
+                i: lo,
+                j: Partner::Disk(hi),
                 px: a[0] + s * nx,
                 pz: a[1] + s * nz,
-                nx,
-                nz,
+                nx: sign * nx,
+                nz: sign * nz,
                 fn_: c.fn_,
                 ft: c.ft,
                 overlap: c.overlap,
@@ -631,6 +705,7 @@ impl Backend for DemBackend {
             ("damping_ratio", self.law.zeta),
             ("tangential_damping", self.law.tangential_damping),
             ("local_damping", self.local_damping),
+            ("list_builds", self.builds as f64),
         ]
     }
 
