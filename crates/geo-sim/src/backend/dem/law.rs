@@ -117,17 +117,22 @@ mod tests {
         assert_eq!(damping_ratio(0.0), 1.0);
     }
 
-    #[test]
-    fn friction_is_capped_and_opposes_sliding() {
-        let law = Law {
+    /// k_n = 1e6 N/m, k_t = k_n / 4, mu = 0.5, no normal dashpot.
+    fn test_law(tangential_damping: f64) -> Law {
+        Law {
             kn: 1e6,
             kt: 2.5e5,
             zeta: 0.0,
             mu: 0.5,
             mu_floor: 0.5,
             mu_wall: 0.0,
-            tangential_damping: 0.0,
-        };
+            tangential_damping,
+        }
+    }
+
+    #[test]
+    fn friction_is_capped_and_opposes_sliding() {
+        let law = test_law(0.0);
         let mut us = 0.0;
         // j slides along +t relative to i: the friction on i points along +t.
         let c = evaluate(
@@ -168,15 +173,7 @@ mod tests {
     /// starts from the force the contact carried.
     #[test]
     fn tangential_dashpot_below_and_at_the_cap() {
-        let law = Law {
-            kn: 1e6,
-            kt: 2.5e5,
-            zeta: 0.0,
-            mu: 0.5,
-            mu_floor: 0.5,
-            mu_wall: 0.0,
-            tangential_damping: 0.5,
-        };
+        let law = test_law(0.5);
         let cn = 100.0; // N s/m
         let (dt, vt) = (1e-3, 0.01);
         // Below the cap: ft = k_t v_t dt + 0.5 c_n v_t.
@@ -204,10 +201,7 @@ mod tests {
             "us = {us}"
         );
         // Without the dashpot the law is YADE's Cundall-Strack spring alone.
-        let plain = Law {
-            tangential_damping: 0.0,
-            ..law
-        };
+        let plain = test_law(0.0);
         let mut us = 0.0;
         let c = evaluate(
             &plain,
