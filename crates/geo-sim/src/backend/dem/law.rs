@@ -216,4 +216,31 @@ mod tests {
         );
         assert!((c.ft - 2.5e5 * vt * dt).abs() < 1e-12);
     }
+
+    /// Seen from the other end (n and t flip, v_j - v_i flips, the spin term does not), a
+    /// contact has the same sliding velocity, spring and ft, and the opposite force: what
+    /// lets the DEM swap a pair's ends when it re-sorts its disks.
+    #[test]
+    fn a_contact_seen_from_its_other_end() {
+        let law = test_law(0.5);
+        let (n, vrel, spin) = ([0.6, 0.8], [0.3, -0.1], 0.05);
+        let (mut u1, mut u2) = (2e-6, 2e-6);
+        let a = evaluate(&law, 0.5, n, 1e-5, vrel, spin, 10.0, &mut u1, 1e-4);
+        let back = [-n[0], -n[1]];
+        let b = evaluate(
+            &law,
+            0.5,
+            back,
+            1e-5,
+            [-vrel[0], -vrel[1]],
+            spin,
+            10.0,
+            &mut u2,
+            1e-4,
+        );
+        assert_eq!(u1, u2);
+        assert_eq!(a.fn_, b.fn_);
+        assert_eq!(a.ft, b.ft);
+        assert!((a.f[0] + b.f[0]).abs() < 1e-12 && (a.f[1] + b.f[1]).abs() < 1e-12);
+    }
 }

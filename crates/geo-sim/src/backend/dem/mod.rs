@@ -274,7 +274,8 @@ impl DemBackend {
 
     /// Puts the slots in the order of the cells of side 2 r_max + skin (rows of z, then x),
     /// carrying every per-slot array and the pairs' springs along. A pair whose ends swap
-    /// order flips its normal, and with it the sign of its tangential spring.
+    /// order flips its normal and tangent, but not its spring: the sliding velocity
+    /// (v_j - v_i) . t - spin is the same seen from either end (`law`, tested).
     fn sort_slots(&mut self) {
         let n = self.kin.len();
         if n < 2 {
@@ -316,11 +317,7 @@ impl DemBackend {
         self.touching = gather(&self.touching, &perm);
         for p in &mut self.pairs {
             let (a, b) = (inv[p.i as usize], inv[p.j as usize]);
-            if a < b {
-                (p.i, p.j) = (a, b);
-            } else {
-                (p.i, p.j, p.us) = (b, a, -p.us);
-            }
+            (p.i, p.j) = (a.min(b), a.max(b));
         }
         self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
     }
