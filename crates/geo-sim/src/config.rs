@@ -249,6 +249,16 @@ pub struct Pour {
     /// Solid area fraction of the initial cloud (LAMMPS peer: 0.42). Lower is looser and taller.
     #[serde(default = "default_area_fraction")]
     pub area_fraction: f64,
+    /// DEM only: the disks are poured at this fraction of k_n and k_t (the step grows as
+    /// 1 / sqrt of it) until at rest, then stiffened to the scene's E and settled again.
+    /// 1 (default): poured at full stiffness. `docs/dem_settle.md`: at 0.01 the Case 1 pour
+    /// at E = 1e10 was at rest at full stiffness in 50 s against 83 s.
+    #[serde(default = "default_deposition_stiffness")]
+    pub deposition_stiffness: f64,
+}
+
+fn default_deposition_stiffness() -> f64 {
+    1.0
 }
 
 fn default_area_fraction() -> f64 {
@@ -259,6 +269,7 @@ impl Default for Pour {
     fn default() -> Self {
         Self {
             area_fraction: default_area_fraction(),
+            deposition_stiffness: default_deposition_stiffness(),
         }
     }
 }
@@ -638,6 +649,15 @@ impl SceneConfig {
             0.6,
             "1e-3 to 0.6",
         )?;
+        let soft = self.pour.deposition_stiffness;
+        check("pour.deposition_stiffness", soft, 1e-4, 1.0, "1e-4 to 1")?;
+        if soft < 1.0 && self.backend.kind != BackendKind::Dem {
+            return Err(out_of_range(
+                "pour.deposition_stiffness",
+                soft,
+                "1 with the rapier backend (its contacts are not springs to soften)",
+            ));
+        }
         let s = &self.settle;
         check(
             "settle.unbalanced_force_ratio",

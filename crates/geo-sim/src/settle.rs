@@ -146,10 +146,12 @@ pub fn settle(
     let start = std::time::Instant::now();
     let watch = Watch::new(&backend.disks(), cfg.gravity.g);
     let chunk = ((cfg.settle.check_interval / backend.dt()).round() as u64).max(1);
-    let max_steps = (cfg.settle.max_sim_time / backend.dt()).ceil() as u64;
+    // The cap is on simulated time: the step may have changed since the start of the run
+    // (a soft deposition, `scene::pour`).
+    let left = |b: &dyn Backend| ((cfg.settle.max_sim_time - b.sim_time()) / b.dt()).ceil();
     let mut held = 0u32;
     loop {
-        let n = chunk.min(max_steps.saturating_sub(backend.steps()));
+        let n = chunk.min(left(backend).max(1.0) as u64);
         backend.step(n);
         let snap = watched_snapshot(backend, &watch)?;
         let bal = Balance::of(&snap, cfg);
@@ -167,7 +169,7 @@ pub fn settle(
         if held >= cfg.settle.consecutive_checks {
             return Ok((snap, bal));
         }
-        if backend.steps() >= max_steps {
+        if left(backend) < 1.0 {
             return Err(SimError::DidNotSettle {
                 sim_time: backend.sim_time(),
                 steps: backend.steps(),

@@ -38,6 +38,10 @@ pub trait Backend: Send {
     fn set_footing_velocity(&mut self, vz: f64);
     /// The footing as the last step left it; None before `add_footing`.
     fn footing(&self) -> Option<FootingReading>;
+    /// Runs the contact springs at `scale` x the scene's stiffness (the step follows), for
+    /// a soft deposition (`pour.deposition_stiffness`). Only the DEM has springs to scale;
+    /// the config refuses the option for the others, so this default is never reached.
+    fn set_stiffness_scale(&mut self, _scale: f64) {}
 }
 
 /// What a load servo reads from the footing after a step.

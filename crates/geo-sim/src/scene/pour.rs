@@ -8,6 +8,12 @@ use crate::error::SimError;
 use crate::generate::pour_cloud;
 use crate::settle::{Balance, Progress, settle};
 
+/// Steps over which a soft deposition is stiffened to the scene's E, and how often the
+/// stiffness is raised meanwhile (measured on Case 1: 30 000 steps took the packing from
+/// E / 100 to E with one ring that died out within 0.1 s simulated).
+const STIFFEN_STEPS: u64 = 30_000;
+const RESCALE: u64 = 100;
+
 /// A settled packing and how it was reached.
 #[derive(Debug, Clone)]
 pub struct PourOutcome {
@@ -37,6 +43,22 @@ pub(crate) fn deposit(
     let start = std::time::Instant::now();
     let cloud = pour_cloud(cfg, seed)?;
     let mut b = backend::build(cfg, &cloud, seed)?;
+    let soft = cfg.pour.deposition_stiffness;
+    if soft < 1.0 {
+        // Pour soft to rest, then stiffen geometrically, a little every `RESCALE` steps, so
+        // that no jump of the springs throws the packing; it settles again at full E below.
+        b.set_stiffness_scale(soft);
+        settle(b.as_mut(), cfg, observer)?;
+        let rescales = STIFFEN_STEPS / RESCALE;
+        let k = (1.0 / soft).powf(1.0 / rescales as f64);
+        let mut scale = soft;
+        for _ in 0..rescales {
+            scale = (scale * k).min(1.0);
+            b.set_stiffness_scale(scale);
+            b.step(RESCALE);
+        }
+        b.set_stiffness_scale(1.0);
+    }
     let (snapshot, balance) = settle(b.as_mut(), cfg, observer)?;
     let outcome = PourOutcome {
         snapshot,

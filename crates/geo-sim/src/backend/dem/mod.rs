@@ -235,7 +235,7 @@ impl DemBackend {
     /// (dt ~ 1 / sqrt(k)). Tangential springs keep their force, not their displacement:
     /// in a packing at rest the forces are set by equilibrium, and a spring force scaled
     /// with k would pass the Coulomb cap and make the packing slip.
-    pub fn set_stiffness_scale(&mut self, scale: f64) {
+    fn scale_stiffness(&mut self, scale: f64) {
         let (law, dt) = self.full;
         let keep = self.law.kt / (law.kt * scale);
         if keep.is_finite() && keep != 1.0 {
@@ -727,6 +727,10 @@ impl Backend for DemBackend {
         }
     }
 
+    fn set_stiffness_scale(&mut self, scale: f64) {
+        self.scale_stiffness(scale);
+    }
+
     fn footing(&self) -> Option<FootingReading> {
         self.footing.as_ref().map(|f| FootingReading {
             geometry: f.geometry,
@@ -829,12 +833,12 @@ mod tests {
         assert_eq!(b.pairs.len(), 1);
         b.pairs[0].us = 1e-9;
         let (dt, ft) = (b.dt(), b.law.kt * b.pairs[0].us);
-        b.set_stiffness_scale(0.01);
+        b.scale_stiffness(0.01);
         assert!((b.dt() / dt - 10.0).abs() < 1e-12);
         assert!((b.law.kt * b.pairs[0].us / ft - 1.0).abs() < 1e-12);
         b.step(3);
         assert!((b.sim_time() - 3.0 * b.dt()).abs() < 1e-15);
-        b.set_stiffness_scale(1.0);
+        b.scale_stiffness(1.0);
         assert!((b.dt() / dt - 1.0).abs() < 1e-12);
         assert!((b.law.kn - cfg.particles.youngs_modulus * THICKNESS).abs() < 1e-6);
     }
