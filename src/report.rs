@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use geo_stats::compare::Row;
+use geo_stats::compare::{Row, mean_sd};
 use geo_stats::correlation::{LagRow, correlation_length, effective_samples, row_correlation};
 use geo_stats::reliability::exceedance_probability;
 use polars::prelude::{Column, DataFrame, NamedFrom, Series};
@@ -14,21 +14,6 @@ use crate::figures::ReportError;
 /// An optional column of a table (None when it is absent).
 fn column(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
     geo_io::column_f64(df, name, std::path::Path::new("table")).ok()
-}
-
-fn mean_sd(v: &[f64]) -> (f64, f64, usize) {
-    let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN, 0);
-    }
-    let m = v.iter().sum::<f64>() / n as f64;
-    let sd = if n > 1 {
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
-    (m, sd, n)
 }
 
 /// One packing statistic over the ensemble.

@@ -104,19 +104,21 @@ fn strings(df: &DataFrame, name: &str, table: &str) -> Result<Vec<String>, Stats
     Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
 }
 
-fn mean_sd(v: &[f64]) -> (f64, f64) {
+/// Mean, sample standard deviation (n - 1; 0 for one value) and count of the finite values
+/// of `v`; NaN, NaN, 0 when there are none.
+pub fn mean_sd(v: &[f64]) -> (f64, f64, usize) {
     let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len() as f64;
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN, 0);
     }
-    let m = v.iter().sum::<f64>() / n;
-    let sd = if v.len() > 1 {
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    let m = v.iter().sum::<f64>() / n as f64;
+    let sd = if n > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
     } else {
         0.0
     };
-    (m, sd)
+    (m, sd, n)
 }
 
 /// One row of the table.
@@ -158,18 +160,17 @@ pub fn comparison_rows(
         .map(|(f, b)| if f.is_finite() { *f } else { *b })
         .collect();
     let k0s = f64s(summary, "k0", "summary")?;
-    let (n_mean, n_sd) = mean_sd(&porosity);
-    let (k0, _) = mean_sd(&k0s);
-    let (_, height_sd) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
+    let (n_mean, n_sd, _) = mean_sd(&porosity);
+    let (k0, _, _) = mean_sd(&k0s);
+    let (height, height_sd, _) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
     if !n_mean.is_finite() {
         return Err(err("summary has no finite porosity_fit or porosity".into()));
     }
-    let (height, _) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
     let (bottom, bottom_sd, pressure, pressure_sd) = match p.footing {
         None => (f64::NAN, 0.0, 0.0, 0.0),
         Some(f) => {
-            let (b, b_sd) = mean_sd(&f64s(summary, "footing_bottom", "summary")?);
-            let (l, l_sd) = mean_sd(&f64s(summary, "footing_load", "summary")?);
+            let (b, b_sd, _) = mean_sd(&f64s(summary, "footing_bottom", "summary")?);
+            let (l, l_sd, _) = mean_sd(&f64s(summary, "footing_load", "summary")?);
             (b, b_sd, l / f.width, l_sd / f.width)
         }
     };
@@ -188,9 +189,9 @@ pub fn comparison_rows(
     let mut rows = Vec::new();
     for name in &names {
         let idx: Vec<usize> = (0..points.len()).filter(|&k| &points[k] == name).collect();
-        let (z, _) = mean_sd(&idx.iter().map(|&k| depth[k]).collect::<Vec<_>>());
-        let (vc, _) = mean_sd(&idx.iter().map(|&k| area[k]).collect::<Vec<_>>());
-        let (x_pt, _) = mean_sd(&idx.iter().map(|&k| xs[k]).collect::<Vec<_>>());
+        let (z, _, _) = mean_sd(&idx.iter().map(|&k| depth[k]).collect::<Vec<_>>());
+        let (vc, _, _) = mean_sd(&idx.iter().map(|&k| area[k]).collect::<Vec<_>>());
+        let (x_pt, _, _) = mean_sd(&idx.iter().map(|&k| xs[k]).collect::<Vec<_>>());
         let base = State {
             porosity: n_mean,
             k0,
@@ -227,7 +228,7 @@ pub fn comparison_rows(
         for (comp, vals) in &comps {
             let x: Vec<f64> = idx.iter().map(|&k| vals[k]).collect();
             let nn = x.len();
-            let (m, sd) = mean_sd(&x);
+            let (m, sd, _) = mean_sd(&x);
             let expected = pick(&centre, comp) * vc;
             let spread = moved
                 .iter()
