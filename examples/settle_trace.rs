@@ -26,6 +26,7 @@ use mesogeo::geo_sim::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
 use mesogeo::geo_sim::generate::pour_cloud;
+use mesogeo::geo_sim::scene::pour::stiffen;
 use mesogeo::geo_sim::settle::Balance;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
@@ -158,14 +159,8 @@ fn main() {
                 "(at rest at S = {}: stiffening over {} steps)",
                 a.soft, a.ramp_steps
             );
-            let k = (1.0 / a.soft).powf(1.0 / a.ramp_steps as f64);
-            let mut scale = a.soft;
-            for _ in 0..a.ramp_steps {
-                scale = (scale * k).min(1.0);
-                b.set_stiffness_scale(scale);
-                b.step(1);
-            }
-            b.set_stiffness_scale(1.0);
+            // The scene option's stiffening, rescaled every step.
+            stiffen(&mut b, a.soft, a.ramp_steps, 1);
             soft = false;
         }
     }

@@ -45,19 +45,10 @@ pub(crate) fn deposit(
     let mut b = backend::build(cfg, &cloud, seed)?;
     let soft = cfg.pour.deposition_stiffness;
     if soft < 1.0 {
-        // Pour soft to rest, then stiffen geometrically, a little every `RESCALE` steps, so
-        // that no jump of the springs throws the packing; it settles again at full E below.
+        // Pour soft to rest, then stiffen; it settles again at full E below.
         b.set_stiffness_scale(soft);
         settle(b.as_mut(), cfg, observer)?;
-        let rescales = STIFFEN_STEPS / RESCALE;
-        let k = (1.0 / soft).powf(1.0 / rescales as f64);
-        let mut scale = soft;
-        for _ in 0..rescales {
-            scale = (scale * k).min(1.0);
-            b.set_stiffness_scale(scale);
-            b.step(RESCALE);
-        }
-        b.set_stiffness_scale(1.0);
+        stiffen(b.as_mut(), soft, STIFFEN_STEPS, RESCALE);
     }
     let (snapshot, balance) = settle(b.as_mut(), cfg, observer)?;
     let outcome = PourOutcome {
@@ -67,4 +58,19 @@ pub(crate) fn deposit(
         settings: b.settings(),
     };
     Ok((b, outcome))
+}
+
+/// Raises the stiffness scale geometrically from `from` to 1 over `steps` steps, a little
+/// every `every` steps, so that no jump of the springs throws a packing at rest.
+pub fn stiffen(b: &mut dyn Backend, from: f64, steps: u64, every: u64) {
+    let every = every.max(1);
+    let rescales = (steps / every).max(1);
+    let k = (1.0 / from).powf(1.0 / rescales as f64);
+    let mut scale = from;
+    for _ in 0..rescales {
+        scale = (scale * k).min(1.0);
+        b.set_stiffness_scale(scale);
+        b.step(every);
+    }
+    b.set_stiffness_scale(1.0);
 }
