@@ -26,9 +26,9 @@ fn footing_scene(kind: &str, extra: &[&str]) -> SceneConfig {
     ];
     if kind == "dem" {
         o.push("particles.youngs_modulus=1e7".into());
-        // YADE's quasi-static damping: with the default 0.05 the interval-mean load of this
-        // shallow frictionless packing rattles by +-4 % around the target at rest (measured),
-        // twice the tolerance the servo is held to.
+        // YADE's quasi-static damping: with the default 0.05 the recorded load of this
+        // shallow frictionless packing rattles past the tolerance the servo is held to
+        // (measured: a peak of 205.4 on 200 with the dead band and 0.004 s records).
         o.push("backend.local_damping=0.2".into());
     }
     o.extend(extra.iter().map(|s| s.to_string()));
