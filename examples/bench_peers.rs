@@ -1,8 +1,8 @@
-//! Benchmark: the DEM backend beside LAMMPS on the same disks, for the same steps, in one
-//! run, and the ratio of their particle-steps per second.
+//! Benchmark: the DEM backend beside LAMMPS and YADE on the same disks, for the same steps,
+//! in one run, and the ratios of their particle-steps per second.
 //!
 //! ```text
-//! apt-get install -y lammps                       # Debian's package (PEERS.md), once
+//! apt-get install -y lammps yade                  # Debian's packages (PEERS.md), once
 //! cargo run --release --example bench_peers [-- STEPS]
 //! ```
 //! The scene is `bench_dem`'s: 5000 disks of D = 0.01 m on a triangular lattice 1e-4 D
@@ -12,8 +12,15 @@
 //! `read_data` takes a sphere density: it is set to 3 rho / (4 r) so that its sphere mass is
 //! the disk mass rho pi r^2 per metre). LAMMPS runs `gran/hooke/history` with walls
 //! `wall/gran`, `nve/sphere` and `enforce2d`, on 1 process and on 2 (`mpirun -np 2`), and
-//! its "Loop time" is compared with the DEM's wall time on 1 and 2 threads. Without `lmp`
-//! on the PATH the LAMMPS rows say how to install it.
+//! its "Loop time" is compared with the DEM's wall time on 1 and 2 threads. YADE (PEERS.md's
+//! set-up) gets the same disks as spheres confined to the plane (`blockedDOFs = "zXY"`),
+//! `FrictMat` with E = k_n / r (its k_n = E 2 r1 r2 / (r1 + r2)) and poisson = k_t / k_n,
+//! the same sphere density, walls as `utils.wall`, `Law2_ScGeom_FrictPhys_CundallStrack`,
+//! `NewtonIntegrator(damping = 0.2)`, the same skin as `verletDist`, on `-j 1` and `-j 2`,
+//! stepped in chunks of `O.run(2000, True)` (PEERS.md: a PyRunner loop is ~10x slower) and
+//! timed inside the script around the steps only. Without `lmp` or `yade` on the PATH their
+//! cells say how to install them. The DEM keeps its own law (contact dashpots, local
+//! damping 0.05): the same contacts cost the same work whatever the coefficients.
 
 use std::fmt::Write as _;
 use std::process::Command;
@@ -74,6 +81,87 @@ fn lammps_files(dir: &std::path::Path, cloud: &[DiskInit], cfg: &SceneConfig, st
     std::fs::write(dir.join("in.bench"), input).expect("write input");
 }
 
+/// YADE's script: reads `cloud.txt` (x z r per line, m), steps `steps` times, prints the
+/// wall time of the steps and the real contacts at the end.
+const YADE_SCRIPT: &str = r#"import math, sys, time
+steps, young, mu, dens, dt, skin = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6])
+half = float(sys.argv[7])
+mat = O.materials.append(FrictMat(young=young, poisson=0.25, frictionAngle=math.atan(mu), density=dens))
+for line in open('cloud.txt'):
+    x, z, r = map(float, line.split())
+    b = O.bodies.append(utils.sphere((x, z, 0.0), r, material=mat))
+    O.bodies[b].state.blockedDOFs = 'zXY'
+for pos, axis in ((-half, 0), (half, 0), (0.0, 1)):
+    O.bodies.append(utils.wall(pos, axis, material=mat))
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()], verletDist=skin),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
+                    [Ip2_FrictMat_FrictMat_FrictPhys()],
+                    [Law2_ScGeom_FrictPhys_CundallStrack()]),
+    NewtonIntegrator(damping=0.2, gravity=(0.0, -9.81, 0.0)),
+]
+O.dt = dt
+t, done = time.time(), 0
+while done < steps:
+    n = min(2000, steps - done)
+    O.run(n, True)
+    done += n
+print("YADE_LOOP_TIME", time.time() - t, O.interactions.countReal())
+"#;
+
+fn yade_files(dir: &std::path::Path, cloud: &[DiskInit]) {
+    let mut text = String::new();
+    for c in cloud {
+        let _ = writeln!(text, "{} {} {}", c.x, c.z, c.radius);
+    }
+    std::fs::write(dir.join("cloud.txt"), text).expect("write cloud");
+    std::fs::write(dir.join("bench.py"), YADE_SCRIPT).expect("write script");
+}
+
+/// Runs YADE on `threads` threads; returns the steps' wall time in seconds and the contacts.
+fn run_yade(
+    dir: &std::path::Path,
+    cfg: &SceneConfig,
+    r: f64,
+    steps: u64,
+    threads: usize,
+) -> Result<(f64, usize), String> {
+    let args = [
+        steps.to_string(),
+        (KN / r).to_string(),
+        cfg.particles.friction_coefficient().to_string(),
+        (3.0 * cfg.particles.density / (4.0 * r)).to_string(),
+        DT.to_string(),
+        (0.1 * cfg.particles.diameter).to_string(),
+        (0.5 * cfg.domain.width).to_string(),
+    ];
+    let out = Command::new("yade")
+        .args(["-n", "-x", "-j", &threads.to_string(), "bench.py"])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .map_err(|e| format!("cannot start YADE ({e}): apt-get install -y yade"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.lines()
+        .find_map(|l| l.strip_prefix("YADE_LOOP_TIME "))
+        .and_then(|l| {
+            let mut w = l.split_whitespace();
+            Some((w.next()?.parse().ok()?, w.next()?.parse().ok()?))
+        })
+        .ok_or_else(|| {
+            let tail: String = String::from_utf8_lossy(&out.stderr)
+                .chars()
+                .rev()
+                .take(300)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            format!("YADE gave no loop time: {tail}")
+        })
+}
+
 /// Runs LAMMPS and returns its "Loop time" in seconds.
 fn run_lammps(dir: &std::path::Path, procs: usize) -> Result<f64, String> {
     let mut cmd = if procs == 1 {
@@ -111,7 +199,8 @@ fn run_lammps(dir: &std::path::Path, procs: usize) -> Result<f64, String> {
         })
 }
 
-fn run_dem(cfg: &SceneConfig, cloud: &[DiskInit], steps: u64, threads: usize) -> f64 {
+/// The DEM's wall time for `steps` steps, s, and its contacts at the end.
+fn run_dem(cfg: &SceneConfig, cloud: &[DiskInit], steps: u64, threads: usize) -> (f64, usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -120,7 +209,8 @@ fn run_dem(cfg: &SceneConfig, cloud: &[DiskInit], steps: u64, threads: usize) ->
         let mut b = DemBackend::new(cfg, cloud, 1).expect("backend");
         let t = Instant::now();
         b.step(steps);
-        t.elapsed().as_secs_f64()
+        let wall = t.elapsed().as_secs_f64();
+        (wall, b.snapshot().contacts.len())
     })
 }
 
@@ -148,26 +238,32 @@ fn main() {
     );
     let dir = tempfile::tempdir().expect("temp dir");
     lammps_files(dir.path(), &cloud, &cfg, steps);
+    yade_files(dir.path(), &cloud);
     let n = cloud.len() as f64 * steps as f64;
     println!(
         "machine: nproc = {}; {} disks, {steps} steps, dt = {DT} s, k_n = {KN} N/m",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         cloud.len()
     );
+    let rate = |wall: f64| format!("{:.3e}", n / wall);
     println!(
-        "| workers | LAMMPS s | LAMMPS p-steps/s | mesogeo dem s | dem p-steps/s | dem / LAMMPS |"
+        "| workers | mesogeo dem s | dem p-steps/s | dem contacts | LAMMPS s | LAMMPS p-steps/s | \
+         dem / LAMMPS | YADE s | YADE p-steps/s | YADE contacts | dem / YADE |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for w in [1, 2] {
-        let dem = run_dem(&cfg, &cloud, steps, w);
-        match run_lammps(dir.path(), w) {
-            Ok(l) => println!(
-                "| {w} | {l:.2} | {:.3e} | {dem:.2} | {:.3e} | {:.2} |",
-                n / l,
-                n / dem,
-                l / dem
-            ),
-            Err(e) => println!("| {w} | {e} | - | {dem:.2} | {:.3e} | - |", n / dem),
-        }
+        let (dem, contacts) = run_dem(&cfg, &cloud, steps, w);
+        let lammps = match run_lammps(dir.path(), w) {
+            Ok(l) => format!("{l:.2} | {} | {:.2}", rate(l), l / dem),
+            Err(e) => format!("{e} | - | -"),
+        };
+        let yade = match run_yade(dir.path(), &cfg, cloud[0].radius, steps, w) {
+            Ok((y, c)) => format!("{y:.2} | {} | {c} | {:.2}", rate(y), y / dem),
+            Err(e) => format!("{e} | - | - | -"),
+        };
+        println!(
+            "| {w} | {dem:.2} | {} | {contacts} | {lammps} | {yade} |",
+            rate(dem)
+        );
     }
 }
