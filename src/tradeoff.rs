@@ -37,20 +37,32 @@ pub struct Row {
     pub szz_ks_err: f64,
 }
 
-struct Raw {
-    wall: f64,
-    steps: f64,
-    sim: f64,
-    floor: f64,
-    unbalanced: f64,
-    overlap: f64,
-    sigma: f64,
-    porosity: f64,
-    k0: f64,
-    szz: Vec<f64>,
+/// What one experiment gives a row (and `examples/bench_deposition.rs` its comparison).
+#[derive(Debug, Clone)]
+pub struct Measured {
+    /// Wall time, s.
+    pub wall: f64,
+    pub steps: f64,
+    /// Simulated time, s.
+    pub sim: f64,
+    /// |floor reaction / weight - 1|.
+    pub floor: f64,
+    pub unbalanced: f64,
+    /// Mean overlap over the mean radius.
+    pub overlap: f64,
+    /// |mean sigma_zz / (gamma z) - 1| in the mid-depth band.
+    pub sigma: f64,
+    pub porosity: f64,
+    pub k0: f64,
+    /// Packing height H, m.
+    pub height: f64,
+    /// S_zz and S_xx of the disks of the mid-depth band (within 15 % of H of H / 2), J/m.
+    pub szz: Vec<f64>,
+    pub sxx: Vec<f64>,
 }
 
-fn one(cfg: &SceneConfig, seed: u64) -> Result<Raw, crate::ExperimentError> {
+/// Runs one experiment and measures it.
+pub fn measure(cfg: &SceneConfig, seed: u64) -> Result<Measured, crate::ExperimentError> {
     let e = run_experiment(cfg, 0, seed, &mut |_| {})?;
     let s = &e.summary;
     let h = e.packing.height;
@@ -62,14 +74,14 @@ fn one(cfg: &SceneConfig, seed: u64) -> Result<Raw, crate::ExperimentError> {
         .fold((0.0, 0.0), |(a, b), sl| {
             (a + sl.stress.szz, b + gamma * sl.depth)
         });
-    let szz: Vec<f64> = e
+    let band: Vec<_> = e
         .depth
         .iter()
         .zip(&e.stresses)
         .filter(|(d, _)| (**d - 0.5 * h).abs() < 0.15 * h)
-        .map(|(_, t)| t.szz)
+        .map(|(_, t)| t)
         .collect();
-    Ok(Raw {
+    Ok(Measured {
         wall: s.wall_time,
         steps: s.steps as f64,
         sim: s.sim_time,
@@ -83,7 +95,9 @@ fn one(cfg: &SceneConfig, seed: u64) -> Result<Raw, crate::ExperimentError> {
         },
         porosity: s.porosity,
         k0: s.k0,
-        szz,
+        height: h,
+        szz: band.iter().map(|t| t.szz).collect(),
+        sxx: band.iter().map(|t| t.sxx).collect(),
     })
 }
 
@@ -118,7 +132,7 @@ pub fn tradeoff(
         let mut rs = Vec::new();
         for &seed in seeds {
             progress(kind.name(), preset.name(), seed);
-            rs.push(one(&cfg, seed)?);
+            rs.push(measure(&cfg, seed)?);
         }
         raws.push(rs);
     }
