@@ -160,6 +160,12 @@ pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64) -> Outcome {
 /// stack frame each, until the queue ran dry (seen: 62 unwritten parts and one core busy on
 /// a Case 1 ensemble). A plain thread just waits: at most one experiment per worker is in
 /// flight, which is what bounds memory and what a kill can lose.
+///
+/// Each worker runs its experiments inside a rayon pool of one thread of its own: the
+/// DEM's two parallel loops per step would otherwise be injected into the global pool from
+/// outside it, twice per step per worker, all workers contending for the same threads,
+/// while the ensemble already keeps every core busy with experiments. The DEM's results
+/// do not depend on the thread count (tested), so neither do the ensemble's.
 pub fn run_ensemble(
     dir: &Path,
     cfg: &SceneConfig,
@@ -177,10 +183,14 @@ pub fn run_ensemble(
     std::thread::scope(|s| {
         for _ in 0..workers {
             s.spawn(|| {
+                let own = rayon::ThreadPoolBuilder::new().num_threads(1).build().ok();
                 loop {
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(&i) = ids.get(k) else { break };
-                    let o = run_one(dir, cfg, i);
+                    let o = match &own {
+                        Some(pool) => pool.install(|| run_one(dir, cfg, i)),
+                        None => run_one(dir, cfg, i),
+                    };
                     progress(i, &o);
                     if let Ok(mut d) = done.lock() {
                         d.push((i, o));
