@@ -470,7 +470,9 @@ struct StepCtx<'a> {
 }
 
 /// One pair's force from its two disks' states into `out`, advancing its tangential
-/// spring; true when the disks touch. A pair apart holds zeros.
+/// spring; true when the disks touch. A pair apart holds zeros. Always inlined, as is
+/// `advance`: left to the compiler, neither was in `sweep`, which then ran no faster than
+/// the two passes (perf: both as calls, measured in interleaved runs).
 #[inline(always)]
 fn pair_force(
     law: &Law,
