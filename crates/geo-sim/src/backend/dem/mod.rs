@@ -71,6 +71,16 @@ struct Body {
     x_at_build: [f64; 2],
 }
 
+impl Body {
+    /// What a disk's force sum starts from before its pair forces are added: gravity
+    /// (x, z force, N/m) and no tangential force. One expression for both paths, whose
+    /// bits must agree (`sweep`).
+    #[inline(always)]
+    fn start_sum(&self, g: f64) -> [f64; 3] {
+        [0.0, -self.m * g, 0.0]
+    }
+}
+
 pub struct DemBackend {
     /// Per slot: the disk's state, its constants and its id (its index in the cloud). Slots
     /// are re-sorted along the cell grid at every list build, so that the disks a pair or
@@ -391,7 +401,7 @@ impl DemBackend {
             .enumerate()
             .with_min_len(512)
             .for_each(|(i, ((((k, b), wall), live), fz_footing))| {
-                let mut f = [0.0, -b.m * ctx.g, 0.0];
+                let mut f = b.start_sum(ctx.g);
                 // A pair apart holds zeros: adding them changes nothing. The torque of
                 // each contact is +r ft on both disks (`law`).
                 for &c in adj.other(i) {
@@ -419,7 +429,7 @@ impl DemBackend {
     fn sweep(&mut self) {
         if self.acc.len() != self.kin.len() {
             let g = self.gravity;
-            self.acc = self.body.iter().map(|b| [0.0, -b.m * g, 0.0]).collect();
+            self.acc = self.body.iter().map(|b| b.start_sum(g)).collect();
         }
         let ctx = step_ctx!(self);
         let (law, dt) = (ctx.law, ctx.dt);
@@ -440,7 +450,7 @@ impl DemBackend {
                 }
             }
             let b = &self.body[i];
-            let f = std::mem::replace(&mut acc[i], [0.0, -b.m * ctx.g, 0.0]);
+            let f = std::mem::replace(&mut acc[i], b.start_sum(ctx.g));
             advance(
                 &ctx,
                 &mut self.kin[i],
