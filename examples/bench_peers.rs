@@ -35,6 +35,47 @@ const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity
 const KN: f64 = 5e7;
 const DT: f64 = 1.211e-6;
 
+/// The sphere density (kg/m^3) whose sphere of radius `r` has the disk's 2D mass
+/// rho pi r^2 per metre: what LAMMPS's `read_data` and YADE's material are given.
+fn sphere_density(rho: f64, r: f64) -> f64 {
+    3.0 * rho / (4.0 * r)
+}
+
+/// The Verlet skin all three codes use, m: 0.1 D.
+fn skin(cfg: &SceneConfig) -> f64 {
+    0.1 * cfg.particles.diameter
+}
+
+/// Runs a peer code in `dir` and returns the rest of the first stdout line that starts
+/// with `prefix`; otherwise an error naming the package to install, or the end of its
+/// stderr and its last stdout line.
+fn run_peer(
+    mut cmd: Command,
+    dir: &std::path::Path,
+    name: &str,
+    package: &str,
+    prefix: &str,
+) -> Result<String, String> {
+    let out = cmd
+        .current_dir(dir)
+        .output()
+        .map_err(|e| format!("cannot start {name} ({e}): apt-get install -y {package}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if let Some(rest) = text.lines().find_map(|l| l.strip_prefix(prefix)) {
+        return Ok(rest.to_string());
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    let tail: String = err
+        .chars()
+        .skip(err.chars().count().saturating_sub(300))
+        .collect();
+    Err(format!(
+        "{name} gave no \"{}\": {tail} {}",
+        prefix.trim(),
+        text.lines().last().unwrap_or("")
+    ))
+}
+
 fn lammps_files(dir: &std::path::Path, cloud: &[DiskInit], cfg: &SceneConfig, steps: u64) {
     let top = cloud.iter().map(|c| c.z + c.radius).fold(0.0, f64::max) + 0.1;
     let half = 0.5 * cfg.domain.width;
@@ -47,8 +88,7 @@ fn lammps_files(dir: &std::path::Path, cloud: &[DiskInit], cfg: &SceneConfig, st
         half
     );
     for (k, c) in cloud.iter().enumerate() {
-        // Sphere density giving the disk's 2D mass rho pi r^2.
-        let dens = 3.0 * rho / (4.0 * c.radius);
+        let dens = sphere_density(rho, c.radius);
         let _ = writeln!(
             data,
             "{} 1 {} {dens} {} {} 0.0",
@@ -74,7 +114,7 @@ fn lammps_files(dir: &std::path::Path, cloud: &[DiskInit], cfg: &SceneConfig, st
          fix 4 all wall/gran hooke/history {law} xplane {lo} {hi}\n\
          fix 5 all wall/gran hooke/history {law} yplane 0.0 NULL\n\
          timestep {DT}\nthermo {steps}\nrun {steps}\n",
-        skin = 0.1 * cfg.particles.diameter,
+        skin = skin(cfg),
         lo = -half,
         hi = half,
     );
@@ -131,35 +171,20 @@ fn run_yade(
         steps.to_string(),
         (KN / r).to_string(),
         cfg.particles.friction_coefficient().to_string(),
-        (3.0 * cfg.particles.density / (4.0 * r)).to_string(),
+        sphere_density(cfg.particles.density, r).to_string(),
         DT.to_string(),
-        (0.1 * cfg.particles.diameter).to_string(),
+        skin(cfg).to_string(),
         (0.5 * cfg.domain.width).to_string(),
     ];
-    let out = Command::new("yade")
-        .args(["-n", "-x", "-j", &threads.to_string(), "bench.py"])
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .map_err(|e| format!("cannot start YADE ({e}): apt-get install -y yade"))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    text.lines()
-        .find_map(|l| l.strip_prefix("YADE_LOOP_TIME "))
-        .and_then(|l| {
-            let mut w = l.split_whitespace();
-            Some((w.next()?.parse().ok()?, w.next()?.parse().ok()?))
-        })
-        .ok_or_else(|| {
-            let tail: String = String::from_utf8_lossy(&out.stderr)
-                .chars()
-                .rev()
-                .take(300)
-                .collect::<Vec<_>>()
-                .into_iter()
-                .rev()
-                .collect();
-            format!("YADE gave no loop time: {tail}")
-        })
+    let mut cmd = Command::new("yade");
+    cmd.args(["-n", "-x", "-j", &threads.to_string(), "bench.py"])
+        .args(args);
+    let rest = run_peer(cmd, dir, "YADE", "yade", "YADE_LOOP_TIME ")?;
+    let mut w = rest.split_whitespace();
+    w.next()
+        .and_then(|t| t.parse().ok())
+        .zip(w.next().and_then(|c| c.parse().ok()))
+        .ok_or_else(|| format!("YADE's loop time line unreadable: {rest}"))
 }
 
 /// Runs LAMMPS and returns its "Loop time" in seconds.
@@ -177,26 +202,12 @@ fn run_lammps(dir: &std::path::Path, procs: usize) -> Result<f64, String> {
         ]);
         c
     };
-    let out = cmd
-        .args(["-in", "in.bench", "-log", "none"])
-        .current_dir(dir)
-        .output()
-        .map_err(|e| format!("cannot start LAMMPS ({e}): apt-get install -y lammps"))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    text.lines()
-        .find_map(|l| l.strip_prefix("Loop time of "))
-        .and_then(|l| l.split_whitespace().next())
+    cmd.args(["-in", "in.bench", "-log", "none"]);
+    let rest = run_peer(cmd, dir, "LAMMPS", "lammps", "Loop time of ")?;
+    rest.split_whitespace()
+        .next()
         .and_then(|t| t.parse().ok())
-        .ok_or_else(|| {
-            let tail: String = String::from_utf8_lossy(&out.stderr)
-                .chars()
-                .take(300)
-                .collect();
-            format!(
-                "LAMMPS gave no loop time: {tail} {}",
-                text.lines().last().unwrap_or("")
-            )
-        })
+        .ok_or_else(|| format!("LAMMPS's loop time line unreadable: {rest}"))
 }
 
 /// The DEM's wall time for `steps` steps, s, and its contacts at the end.
