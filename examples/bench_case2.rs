@@ -28,8 +28,8 @@ fn row(kind: &str, preset: &str, sets: &[String]) -> String {
     let start = std::time::Instant::now();
     let mut peak_load = 0.0f64;
     let res = mesogeo::run_experiment(&cfg, 0, cfg.scene.seed, &mut |p| {
-        if let Some(r) = p.load_ratio {
-            peak_load = peak_load.max(r);
+        if let Some(f) = p.footing {
+            peak_load = peak_load.max(f.load_ratio);
         }
     });
     let wall = start.elapsed().as_secs_f64();

@@ -96,9 +96,13 @@ impl Reporter {
     pub fn progress(&mut self, p: &Progress) {
         let left = self.eta.update(p, &self.limits);
         let left = left.map_or("?".to_string(), |s| format!("~{s:.0}s"));
-        let load = p
-            .load_ratio
-            .map_or(String::new(), |r| format!(" footing load/target={r:.3}"));
+        let load = p.footing.map_or(String::new(), |f| {
+            format!(
+                " footing load/target={:.3} settlement={:.2}mm",
+                f.load_ratio,
+                f.settlement * 1e3
+            )
+        });
         let msg = format!(
             "t={:.3}s unbalanced={:.2e} ke={:.2e} net={:.2e}{load} left {left}",
             p.sim_time, p.unbalanced_force_ratio, p.kinetic_energy_ratio, p.net_force_ratio

@@ -394,10 +394,17 @@ pub struct FootingConfig {
     /// Default: the footing width.
     #[serde(default)]
     pub max_settlement: Option<f64>,
-    /// Fraction of the servo's error corrected per step through the footing contacts'
-    /// stiffness (YADE's `stressDamping`): 0..1, lower is slower and calmer.
-    #[serde(default = "default_servo_gain")]
-    pub servo_gain: f64,
+    /// Time over which the load on the footing rises from 0 to 2 a p after its first
+    /// contact, s (scene/servo.rs): many of the footing's periods on the packing, so the
+    /// load is applied quasi-statically and the reaction does not swing past it.
+    #[serde(default = "default_ramp_time")]
+    pub ramp_time: f64,
+    /// YADE's non-viscous local damping on the footing's net force, 0..0.9. Default 0.4,
+    /// twice YADE's NewtonIntegrator default: a grain giving way under the footing sets it
+    /// bouncing, and the record-mean load of tests/footing.rs's DEM packing passed the
+    /// target by 2.7 % at 0.2, 1.3 % at 0.4, 1.0 % at 0.6.
+    #[serde(default = "default_footing_damping")]
+    pub damping: f64,
     /// Porosity that places ratio control points (the theory's unit weight before any
     /// packing exists). Default 0.15: paper.md's frictionless packing.
     #[serde(default = "default_reference_porosity")]
@@ -413,8 +420,11 @@ fn default_load_tolerance() -> f64 {
 fn default_approach_gap() -> f64 {
     0.2
 }
-fn default_servo_gain() -> f64 {
-    0.5
+fn default_ramp_time() -> f64 {
+    0.1
+}
+fn default_footing_damping() -> f64 {
+    0.4
 }
 fn default_reference_porosity() -> f64 {
     0.15
@@ -885,7 +895,14 @@ impl SceneConfig {
         if let Some(m) = ft.max_settlement {
             check("footing.max_settlement", m, 1e-9, 1e4, "1e-9 to 1e4 m")?;
         }
-        check("footing.servo_gain", ft.servo_gain, 1e-4, 1.0, "1e-4 to 1")?;
+        check(
+            "footing.ramp_time",
+            ft.ramp_time,
+            1e-6,
+            1e3,
+            "1e-6 to 1e3 s",
+        )?;
+        check("footing.damping", ft.damping, 0.0, 0.9, "0 to 0.9")?;
         check_half_open(
             "footing.reference_porosity",
             ft.reference_porosity,

@@ -25,8 +25,17 @@ pub struct Progress {
     pub net_force_ratio: f64,
     /// Wall time since the scene started, s.
     pub wall_time: f64,
-    /// Footing load over its target, while a footing is loading.
-    pub load_ratio: Option<f64>,
+    /// The footing's state, while a footing is loading.
+    pub footing: Option<FootingProgress>,
+}
+
+/// What a loading footing reports at each check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootingProgress {
+    /// The last record interval's mean load over the target.
+    pub load_ratio: f64,
+    /// Settlement below the first contact, m.
+    pub settlement: f64,
 }
 
 /// The state of the criterion at one check.
@@ -163,7 +172,7 @@ pub fn settle(
             kinetic_energy_ratio: bal.kinetic_energy_ratio,
             net_force_ratio: bal.net_force_ratio,
             wall_time: start.elapsed().as_secs_f64(),
-            load_ratio: None,
+            footing: None,
         });
         held = if bal.holds(cfg) { held + 1 } else { 0 };
         if held >= cfg.settle.consecutive_checks {

@@ -52,9 +52,6 @@ pub struct FootingReading {
     pub load: f64,
     /// Disks touching it.
     pub contacts: usize,
-    /// Sum of the contact stiffnesses over those disks, N/m: the footing's stiffness at
-    /// the contacts, an upper bound of the packing's (the grains behind them are in series).
-    pub stiffness: f64,
 }
 
 /// Wraps a backend's disks and contacts into a snapshot with its metadata.

@@ -1,18 +1,15 @@
-//! Case 2: a rigid strip footing pushed into the settled packing until the soil's reaction
-//! equals 2 a p, then held there by a servo while the packing comes to rest.
+//! Case 2: a rigid strip footing lowered onto the settled packing and loaded to 2 a p, then
+//! held under that load while the packing comes to rest.
 //!
-//! The footing is kinematic (both backends): it moves at the velocity the servo sets after
-//! every step. The servo is YADE's stress-controlled wall (`TriaxialStressController`):
-//! per step it corrects the fraction `footing.servo_gain` of the load error through the
-//! stiffness of the footing's contacts, `dz = gain (F_target - F) / sum k_n`, capped at
-//! `footing.speed`. The contacts' stiffness bounds the packing's from above (the grains
-//! behind them are springs in series), so each correction undershoots: the load creeps up on
-//! the target from below instead of passing it, and a load drop (a grain giving way) is
-//! answered by moving on. Before the first contact the footing approaches at full speed;
-//! within 20 % of the target its top speed falls in proportion to the remaining error.
+//! The footing is kinematic (both backends): it moves at the velocity the servo
+//! (scene/servo.rs) sets after every step. It approaches at `footing.speed`, stops at its
+//! first contact, and from there moves as a rigid body under a dead load that ramps to 2 a p
+//! over `footing.ramp_time`: it sinks while the packing gives way and stops when the
+//! packing carries the load.
 //!
-//! The rest criterion is Case 1's (`settle`) plus the load within `footing.load_tolerance`
-//! of its target at the same successive checks. Settlement is measured from the top of the
+//! The rest criterion is Case 1's (`settle`) plus, at the same successive checks, the load
+//! within `footing.load_tolerance` of its target and the footing's mean speed since the last
+//! check within Case 1's kinetic energy limit (as if it were a disk). Settlement is measured from the top of the
 //! highest disk under the footing before it was placed (where the first contact happens).
 
 use geo_core::{Footing, LoadRecord, Snapshot};
@@ -20,7 +17,8 @@ use geo_core::{Footing, LoadRecord, Snapshot};
 use crate::config::{FootingConfig, SceneConfig};
 use crate::error::SimError;
 use crate::scene::pour::{PourOutcome, deposit};
-use crate::settle::{Balance, Progress, Watch, watched_snapshot};
+use crate::scene::servo::Servo;
+use crate::settle::{Balance, FootingProgress, Progress, Watch, watched_snapshot};
 
 /// Height of the footing's rectangle, in mean diameters: tall enough that the disks it
 /// pushes aside meet its sides, not its top.
@@ -35,7 +33,8 @@ pub struct FootingOutcome {
     pub snapshot: Snapshot,
     pub balance: Balance,
     pub history: Vec<LoadRecord>,
-    /// Target 2 a p and final load, N/m.
+    /// Target 2 a p and final load, N/m: the reaction the snapshot's footing contacts
+    /// carry (the output's stresses see this load).
     pub target_load: f64,
     pub load: f64,
     /// Final settlement, m, and the first-contact height it is measured from, m.
@@ -73,6 +72,9 @@ pub fn footing(
         bottom: surface + ft.approach_gap * d,
         height: HEIGHT_DIAMETERS * d,
     };
+    // The footing's mass: its rectangle at the grains' density (a block of the same
+    // material; it sets how fast the footing follows the packing, not the load).
+    let mass = cfg.particles.density * geometry.height * 2.0 * geometry.half_width;
     b.add_footing(geometry, ft.friction_angle.tan());
     let mut watch = Watch::new(&b.disks(), cfg.gravity.g);
     let target = ft.target_load();
@@ -86,14 +88,19 @@ pub fn footing(
     let max_steps = (cfg.settle.max_sim_time / dt).ceil() as u64;
     let floor_limit = 2.0 * cfg.particles.max_radius();
     let mut history = Vec::new();
-    let (mut v, mut held, mut peak) = (-ft.speed, 0u32, 0.0f64);
+    let mut servo = Servo::new(ft, mass);
+    let (mut v, mut held, mut peak) = (servo.velocity(), 0u32, 0.0f64);
     // The load averaged over each record interval: what a load cell reads. A single step's
     // load carries the impacts of rattling grains (spikes of 15 % on the DEM), which are
     // not the servo passing its target.
-    let (mut load_sum, mut load_n) = (0.0, 0u32);
+    let (mut load_sum, mut load_n, mut mean) = (0.0, 0u32, 0.0);
     // Held means every record since the last check was within the tolerance, not only the
     // load at the check: a load swinging through the band between checks is not held.
     let mut records_ok = true;
+    // Settlement at the previous check: the footing is at rest when its mean speed over a
+    // check has the kinetic energy per m g D a disk may have (its velocity at a single step
+    // rattles with the grains under a dead load: 1e-3 m/s on rapier's soft contacts).
+    let mut last_settlement = f64::NAN;
     b.set_footing_velocity(v);
     loop {
         b.step(1);
@@ -121,10 +128,10 @@ pub fn footing(
                 target,
             });
         }
-        v = servo_velocity(ft, target, r.load, r.stiffness, r.contacts, dt);
+        v = servo.step(r.load, r.contacts, dt);
         b.set_footing_velocity(v);
         if k % record == 0 {
-            let mean = load_sum / f64::from(load_n);
+            mean = load_sum / f64::from(load_n);
             (load_sum, load_n) = (0.0, 0);
             peak = peak.max(mean);
             records_ok &= (mean / target - 1.0).abs() < ft.load_tolerance;
@@ -150,11 +157,17 @@ pub fn footing(
             kinetic_energy_ratio: bal.kinetic_energy_ratio,
             net_force_ratio: bal.net_force_ratio,
             wall_time: start.elapsed().as_secs_f64(),
-            load_ratio: Some(r.load / target),
+            footing: Some(FootingProgress {
+                load_ratio: mean / target,
+                settlement,
+            }),
         });
         let load_ok = records_ok && (r.load / target - 1.0).abs() < ft.load_tolerance;
         records_ok = true;
-        held = if load_ok && bal.holds(cfg) {
+        let speed = (settlement - last_settlement) / cfg.settle.check_interval;
+        last_settlement = settlement;
+        let still = 0.5 * speed * speed / (cfg.gravity.g * d) < cfg.settle.kinetic_energy_ratio;
+        held = if load_ok && still && bal.holds(cfg) {
             held + 1
         } else {
             0
@@ -162,11 +175,11 @@ pub fn footing(
         if held >= cfg.settle.consecutive_checks {
             return Ok(FootingOutcome {
                 deposited,
+                load: snap.footing_reaction(),
                 snapshot: snap,
                 balance: bal,
                 history,
                 target_load: target,
-                load: r.load,
                 settlement,
                 surface,
                 peak_load: peak,
@@ -187,39 +200,8 @@ pub fn footing(
     }
 }
 
-/// The servo: full approach speed until a contact, then a fraction of the load error
-/// through the contacts' stiffness per step, never faster than `footing.speed`.
-pub fn servo_velocity(
-    ft: &FootingConfig,
-    target: f64,
-    load: f64,
-    stiffness: f64,
-    contacts: usize,
-    dt: f64,
-) -> f64 {
-    if contacts == 0 || stiffness <= 0.0 {
-        return -ft.speed;
-    }
-    let err = target - load;
-    // Within half the tolerance the footing holds still: the load of a packing at rest
-    // rattles by a few per cent (grains settling under the footing), and a servo chasing
-    // that noise pumps it (measured on the DEM: interval means 4 % over the target).
-    if err.abs() < 0.5 * ft.load_tolerance * target {
-        return 0.0;
-    }
-    // Within `SLOWDOWN` of the target the top speed falls with the error: grains pushed at
-    // full speed carry momentum that would otherwise pass the target when the footing
-    // stops (measured on the DEM: +2.8 % without it).
-    let cap = ft.speed * (err.abs() / (SLOWDOWN * target)).min(1.0);
-    let down = ft.servo_gain * err / stiffness / dt;
-    -down.clamp(-cap, cap)
-}
-
 /// Load records per settle check.
 pub const RECORDS_PER_CHECK: u64 = 5;
-
-/// The fraction of the target load over which the servo slows down.
-const SLOWDOWN: f64 = 0.2;
 
 /// Top of the highest disk whose centre lies within a radius of the footing's span, m.
 fn surface_under(s: &Snapshot, ft: &FootingConfig) -> Option<f64> {
@@ -229,40 +211,4 @@ fn surface_under(s: &Snapshot, ft: &FootingConfig) -> Option<f64> {
         .filter(|p| p.x + p.radius > lo && p.x - p.radius < hi)
         .map(|p| p.z + p.radius)
         .reduce(f64::max)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn cfg() -> FootingConfig {
-        FootingConfig {
-            width: 0.045,
-            pressure: 44_400.0,
-            speed: 0.01,
-            x: 0.0,
-            friction_angle: 0.0,
-            load_tolerance: 0.02,
-            approach_gap: 0.2,
-            max_settlement: None,
-            servo_gain: 0.5,
-            reference_porosity: 0.15,
-        }
-    }
-
-    #[test]
-    fn the_servo_approaches_then_corrects_a_fraction_of_the_error() {
-        let f = cfg();
-        assert_eq!(servo_velocity(&f, 100.0, 0.0, 0.0, 0, 1e-3), -0.01);
-        // Half of the 10 N/m error through 1e6 N/m in 1 ms: 5e-6 m / 1e-3 s = 5 mm/s down,
-        // within the cap of half the top speed (10 % error over the 20 % slow-down band).
-        let v = servo_velocity(&f, 100.0, 90.0, 1e6, 3, 1e-3);
-        assert!((v + 0.005).abs() < 1e-12, "{v}");
-        // Nearer the target the cap rules: 2 % error, 10 % of the top speed.
-        let v = servo_velocity(&f, 100.0, 98.0, 1e3, 3, 1e-3);
-        assert!((v + 0.001).abs() < 1e-12, "{v}");
-        // Over the target: up, and never faster than the top speed.
-        assert!(servo_velocity(&f, 100.0, 110.0, 1e6, 3, 1e-3) > 0.0);
-        assert_eq!(servo_velocity(&f, 100.0, 1000.0, 1e6, 3, 1e-3), 0.01);
-    }
 }

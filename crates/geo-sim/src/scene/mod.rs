@@ -2,3 +2,4 @@
 
 pub mod footing;
 pub mod pour;
+pub mod servo;

@@ -862,7 +862,6 @@ impl Backend for DemBackend {
             geometry: f.geometry,
             load: f.load,
             contacts: f.contacts,
-            stiffness: f.contacts as f64 * self.law.kn,
         })
     }
 }

@@ -419,7 +419,6 @@ impl Backend for RapierBackend {
             geometry: self.footing_geometry()?,
             load,
             contacts,
-            stiffness: contacts as f64 * self.tuning.kn_used,
         })
     }
 }
