@@ -11,10 +11,11 @@
 //! m_eff,min = m_min / 2 (two of the lightest disks) this is the critical step; the step is
 //! `safety_factor` times it, and a configured `backend.dt` above it is refused.
 //!
-//! **Determinism.** On several threads, pair forces are evaluated in parallel (rayon) into
-//! a vector in pair order; each disk then gathers its own, in a fixed order (see
-//! `Adjacency`). On one thread a single sweep adds the same terms in the same order as it
-//! goes (`sweep`: 15 % faster, no gather pass). Either way the result is bit-identical for
+//! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
+//! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
+//! its sum is complete; on several threads the disks are cut into one contiguous chunk per
+//! thread and the few disks on a cut finish after the chunks. Every disk's sum adds the same
+//! terms in the same order whatever the number of chunks: the result is bit-identical for
 //! any number of threads (tested).
 
 pub mod law;
@@ -23,10 +24,9 @@ pub mod neighbours;
 use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use rayon::prelude::*;
-
 use self::law::{Law, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
+use self::sweep::Layout;
 use super::rapier::tuning::THICKNESS;
 use super::{Backend, FootingReading};
 use crate::config::{Preset, Rotations, SceneConfig};
@@ -92,9 +92,14 @@ pub struct DemBackend {
     pairs: Vec<Pair>,
     /// Per pair: the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m, fixed at list builds.
     pair_cn: Vec<f64>,
-    /// The last step's pair forces, in pair order (a reused buffer).
+    /// Per pair, the last force of those with a chunk's head at either end, in pair order
+    /// (what a head's gather reads; `sweep`). Zeros while the pair is apart.
     pair_force: Vec<PairForce>,
     adjacency: Adjacency,
+    /// The slots' cut into one chunk per thread, and the copy of the heads' start state
+    /// the chunk before theirs reads (`sweep`); reset at list builds.
+    layout: Layout,
+    ghost: Vec<Kin>,
     /// `sweep`'s per-disk sums (x, z force and tangential force, N/m), each reset to
     /// gravity once its disk has advanced; emptied at list builds (slots move).
     acc: Vec<[f64; 3]>,
@@ -154,6 +159,9 @@ macro_rules! step_ctx {
         }
     };
 }
+
+// After the macro, which it uses.
+mod sweep;
 
 impl DemBackend {
     pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
@@ -228,6 +236,8 @@ impl DemBackend {
             pair_cn: Vec::new(),
             pair_force: Vec::new(),
             adjacency: Adjacency::default(),
+            layout: Layout::default(),
+            ghost: Vec::new(),
             acc: Vec::new(),
             on_footing: Vec::new(),
             law,
@@ -300,6 +310,7 @@ impl DemBackend {
         }
         self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
         self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
+        self.layout = Layout::default();
         self.acc.clear();
         // Zeros: a pair apart leaves its slot untouched (see `one_step`).
         self.pair_force.clear();
@@ -360,11 +371,7 @@ impl DemBackend {
     fn one_step(&mut self) {
         self.maybe_rebuild();
         self.on_footing.resize(self.kin.len(), 0.0);
-        if rayon::current_num_threads() == 1 {
-            self.sweep();
-        } else {
-            self.two_passes();
-        }
+        self.sweep();
         if let Some(f) = self.footing.as_mut() {
             // Summed in disk order: deterministic. The soil pushes the footing up.
             f.load = -self.on_footing.iter().sum::<f64>();
@@ -373,94 +380,6 @@ impl DemBackend {
         }
         self.steps += 1;
         self.time += self.dt;
-    }
-
-    /// On several threads: all pair forces in parallel into the pair-ordered buffer, then
-    /// per disk, in parallel, its pair forces gathered in a fixed order (the j-side list,
-    /// then the own run: the order `sweep` adds them in) and the update.
-    fn two_passes(&mut self) {
-        let (law, dt) = (self.law, self.dt);
-        let kin = &self.kin;
-        self.pairs
-            .par_iter_mut()
-            .zip(self.pair_force.par_iter_mut())
-            .zip(self.pair_cn.par_iter())
-            .with_min_len(1024)
-            .for_each(|((p, out), &cn)| {
-                let (a, b) = (&kin[p.i as usize], &kin[p.j as usize]);
-                pair_force(&law, dt, a, b, p, cn, out);
-            });
-        let ctx = step_ctx!(self);
-        let (pf, adj) = (&self.pair_force, &self.adjacency);
-        self.kin
-            .par_iter_mut()
-            .zip(self.body.par_iter())
-            .zip(self.walls.par_iter_mut())
-            .zip(self.touching.par_iter_mut())
-            .zip(self.on_footing.par_iter_mut())
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(i, ((((k, b), wall), live), fz_footing))| {
-                let mut f = b.start_sum(ctx.g);
-                // A pair apart holds zeros: adding them changes nothing. The torque of
-                // each contact is +r ft on both disks (`law`).
-                for &c in adj.other(i) {
-                    let c = &pf[c as usize];
-                    f[0] -= c.f[0];
-                    f[1] -= c.f[1];
-                    f[2] += c.ft;
-                }
-                for c in &pf[adj.own(i)] {
-                    f[0] += c.f[0];
-                    f[1] += c.f[1];
-                    f[2] += c.ft;
-                }
-                advance(&ctx, k, b, wall, live, fz_footing, f);
-            });
-    }
-
-    /// On one thread: one sweep over the disks in slot order. Disk i evaluates its own run
-    /// of pairs (all with j > i, so both ends still hold the step's start state), adds
-    /// each force to itself and its opposite to j's accumulator; i's sum is then complete
-    /// (its j-side pairs came from earlier disks) and i is advanced at once. No gather and
-    /// a second pass less over memory; the sums are those of `two_passes` term by term,
-    /// in the same order, so the bits are too (tested). Pairs apart add nothing: a sum
-    /// from +0 or -m g is unchanged by adding +-0.
-    fn sweep(&mut self) {
-        if self.acc.len() != self.kin.len() {
-            let g = self.gravity;
-            self.acc = self.body.iter().map(|b| b.start_sum(g)).collect();
-        }
-        let ctx = step_ctx!(self);
-        let (law, dt) = (ctx.law, ctx.dt);
-        let acc = &mut self.acc;
-        for i in 0..self.kin.len() {
-            let a = self.kin[i];
-            for q in self.adjacency.own(i) {
-                let p = &mut self.pairs[q];
-                let j = p.j as usize;
-                let out = &mut self.pair_force[q];
-                if pair_force(&law, dt, &a, &self.kin[j], p, self.pair_cn[q], out) {
-                    acc[i][0] += out.f[0];
-                    acc[i][1] += out.f[1];
-                    acc[i][2] += out.ft;
-                    acc[j][0] -= out.f[0];
-                    acc[j][1] -= out.f[1];
-                    acc[j][2] += out.ft;
-                }
-            }
-            let b = &self.body[i];
-            let f = std::mem::replace(&mut acc[i], b.start_sum(ctx.g));
-            advance(
-                &ctx,
-                &mut self.kin[i],
-                b,
-                &mut self.walls[i],
-                &mut self.touching[i],
-                &mut self.on_footing[i],
-                f,
-            );
-        }
     }
 }
 
@@ -748,51 +667,26 @@ impl Backend for DemBackend {
     fn snapshot(&self) -> Snapshot {
         let disks = self.disks();
         let mut contacts = Vec::new();
-        // The forces of the last step, at the positions they were computed from: the step
-        // has moved the disks by v dt since, a relative change of order v dt / D.
-        let walls_of = |i: usize, contacts: &mut Vec<Contact>| {
-            for (k, b) in BOUNDARIES.iter().enumerate() {
-                let w = self.walls[i][k];
-                if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
-                    continue;
-                }
-                let a = self.kin[i].x;
-                // The footing has moved by vz dt since the forces: its geometry is rebuilt
-                // from the overlap, so point and overlap agree with the force.
-                let towards = match (b, &self.footing) {
-                    (Boundary::Footing, Some(f)) => f.geometry.towards(a, f64::INFINITY),
-                    (Boundary::Footing, None) => None,
-                    _ => self.domain.towards(*b, a),
-                };
-                let Some(([nx, nz], _)) = towards else {
-                    continue;
-                };
-                let gap = self.kin[i].r - w.overlap;
-                contacts.push(Contact {
-                    i: self.id[i],
-                    j: Partner::Boundary(*b),
-                    px: a[0] + gap * nx,
-                    pz: a[1] + gap * nz,
-                    nx,
-                    nz,
-                    fn_: w.fn_,
-                    ft: w.ft,
-                    overlap: w.overlap,
-                });
-            }
-        };
-        for (p, c) in self.pairs.iter().zip(&self.pair_force) {
-            if c.overlap <= 0.0 || (c.fn_ == 0.0 && c.ft == 0.0) {
+        // The forces at the positions and velocities the snapshot shows: those the next
+        // step will apply, evaluated on copies of the springs (nothing advances). So every
+        // contact and every disk of a snapshot belong to one configuration, and the steps
+        // need not keep the forces they applied (`sweep` does not).
+        let ctx = step_ctx!(self);
+        for (q, p) in self.pairs.iter().enumerate() {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let (a, b) = (&self.kin[i], &self.kin[j]);
+            let (mut spring, mut c) = (*p, PairForce::default());
+            if !pair_force(&ctx.law, ctx.dt, a, b, &mut spring, self.pair_cn[q], &mut c)
+                || (c.fn_ == 0.0 && c.ft == 0.0)
+            {
                 continue;
             }
-            let i = p.i as usize;
-            let (a, b) = (self.kin[i].x, self.kin[p.j as usize].x);
-            let (dx, dz) = (b[0] - a[0], b[1] - a[1]);
+            let (dx, dz) = (b.x[0] - a.x[0], b.x[1] - a.x[1]);
             let dist = dx.hypot(dz);
             let (nx, nz) = (dx / dist, dz / dist);
-            let s = self.kin[i].r - 0.5 * c.overlap;
+            let s = a.r - 0.5 * c.overlap;
             // Seen from the lower id (the normal flips with the order; fn, ft do not).
-            let (a_id, b_id) = (self.id[i], self.id[p.j as usize]);
+            let (a_id, b_id) = (self.id[i], self.id[j]);
             let (lo, hi, sign) = if a_id < b_id {
                 (a_id, b_id, 1.0)
             } else {
@@ -801,8 +695,8 @@ impl Backend for DemBackend {
             contacts.push(Contact {
                 i: lo,
                 j: Partner::Disk(hi),
-                px: a[0] + s * nx,
-                pz: a[1] + s * nz,
+                px: a.x[0] + s * nx,
+                pz: a.x[1] + s * nz,
                 nx: sign * nx,
                 nz: sign * nz,
                 fn_: c.fn_,
@@ -810,8 +704,46 @@ impl Backend for DemBackend {
                 overlap: c.overlap,
             });
         }
-        for i in 0..self.kin.len() {
-            walls_of(i, &mut contacts);
+        for (i, (k, b)) in self.kin.iter().zip(&self.body).enumerate() {
+            if clear(&ctx.domain, ctx.footing, k.x, k.r) {
+                continue;
+            }
+            let (mut walls, mut live) = (self.walls[i], self.touching[i]);
+            let disk = (k.x, k.v, k.omega, k.r, b.m);
+            boundary_forces(
+                &ctx.law,
+                &ctx.domain,
+                ctx.footing,
+                &mut walls,
+                &mut live,
+                disk,
+                ctx.dt,
+            );
+            for (w, bd) in walls.iter().zip(BOUNDARIES) {
+                if w.overlap <= 0.0 || (w.fn_ == 0.0 && w.ft == 0.0) {
+                    continue;
+                }
+                let towards = match (bd, ctx.footing) {
+                    (Boundary::Footing, Some((g, _, _))) => g.towards(k.x, k.r),
+                    (Boundary::Footing, None) => None,
+                    _ => self.domain.towards(bd, k.x),
+                };
+                let Some(([nx, nz], _)) = towards else {
+                    continue;
+                };
+                let gap = k.r - w.overlap;
+                contacts.push(Contact {
+                    i: self.id[i],
+                    j: Partner::Boundary(bd),
+                    px: k.x[0] + gap * nx,
+                    pz: k.x[1] + gap * nz,
+                    nx,
+                    nz,
+                    fn_: w.fn_,
+                    ft: w.ft,
+                    overlap: w.overlap,
+                });
+            }
         }
         contacts.sort_by_key(|c| (c.i, c.j.code()));
         super::snapshot_of(self, disks, contacts, self.domain, self.gravity, self.seed)
@@ -968,9 +900,8 @@ mod tests {
         assert!((b.law.kn - cfg.particles.youngs_modulus * THICKNESS).abs() < 1e-6);
     }
 
-    /// Forces are summed in a fixed order: one thread (`sweep`) and several
-    /// (`two_passes`) give the same bits, through list builds, frictional walls and a
-    /// footing pushed into the pile.
+    /// Forces are summed in a fixed order: one chunk and two or three (`sweep`) give the
+    /// same bits, through list builds, frictional walls and a footing pushed into the pile.
     #[test]
     fn results_do_not_depend_on_the_thread_count() {
         let cfg = scene(&[
@@ -1003,10 +934,12 @@ mod tests {
                     b.add_footing(footing, 0.2);
                     b.set_footing_velocity(-0.2);
                     b.step(1500);
-                    (b.snapshot(), b.footing().map(|f| f.load), b.builds)
+                    let cut = (b.layout.chunks(), b.layout.heads().len());
+                    (b.snapshot(), b.footing().map(|f| f.load), b.builds, cut)
                 })
         };
-        let (a, a_load, a_builds) = run(1);
+        let (a, a_load, a_builds, a_cut) = run(1);
+        assert_eq!(a_cut, (1, 0), "one thread, one chunk");
         assert!(!a.contacts.is_empty(), "the cloud has landed");
         assert!(a_builds > 3, "the list was rebuilt: {a_builds}");
         assert!(
@@ -1016,7 +949,10 @@ mod tests {
             "the footing touches the pile"
         );
         for threads in [2, 3] {
-            let (c, c_load, _) = run(threads);
+            let (c, c_load, _, (chunks, heads)) = run(threads);
+            // The cut path ran: a chunk per thread, heads finished after them.
+            assert_eq!(chunks, threads);
+            assert!(heads > 0 && heads < 600 / 3, "{heads} heads");
             assert_eq!(a.disks, c.disks, "{threads} threads");
             assert_eq!(a.contacts, c.contacts, "{threads} threads");
             assert_eq!(a_load, c_load, "{threads} threads");
