@@ -3,7 +3,13 @@
 //! ```text
 //! cargo run --release --example bench_case1              # all presets, one child each
 //! cargo run --release --example bench_case1 -- fast      # one preset
+//! cargo run --release --example bench_case1 -- fast backend.kind=\"dem\"        # the DEM
+//! cargo run --release --example bench_case1 -- --seeds 5 fast backend.kind=\"dem\"
 //! ```
+//! `--seeds N` runs seeds 1..N of one preset, each in its own child, and adds the mean and
+//! standard deviation of the wall time and of the steps to rest: one pour's time to rest is
+//! a random variable of its trajectory (round-off alone moved the DEM's seed 1 from 0.66 to
+//! 1.06 s simulated), so a wall-time target is a statement about that mean.
 //! Each preset runs in its own child process so that its peak memory (VmHWM) is its own.
 //! Prints a Markdown table: wall time, steps, simulated time, H, porosity, floor reaction /
 //! weight, unbalanced force ratio, mean overlap / D, k_n realised vs physical, peak memory.
@@ -51,7 +57,20 @@ fn one(preset: &str, extra: &[String]) -> Result<String, String> {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--seeds") {
+        let n: u64 = args
+            .get(1)
+            .and_then(|s| s.parse().ok())
+            .filter(|&n| n > 0)
+            .unwrap_or_else(|| {
+                eprintln!("bench_case1: --seeds needs a count of at least 1");
+                std::process::exit(2)
+            });
+        args.drain(..2);
+        seeds(n, &args);
+        return;
+    }
     if let Some(preset) = args.first() {
         match one(preset, &args[1..]) {
             Ok(row) => println!("{row}"),
@@ -72,4 +91,46 @@ fn main() {
         let out = Command::new(&me).arg(preset).output().expect("child runs");
         print!("{}", String::from_utf8_lossy(&out.stdout));
     }
+}
+
+/// Seeds 1..=n of the preset in `args[0]` (with `args[1..]` set), each in a child; prints
+/// their rows and the mean +- sd of wall time and steps.
+fn seeds(n: u64, args: &[String]) {
+    let Some(preset) = args.first() else {
+        eprintln!("bench_case1: --seeds N needs a preset");
+        std::process::exit(2)
+    };
+    println!(
+        "| seed | wall s | steps | sim s | H m | porosity | floor/weight | unbalanced | \
+         mean overlap/D | k_n used / physical N/m | peak MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let me = std::env::current_exe().expect("own path");
+    let (mut walls, mut steps) = (Vec::new(), Vec::new());
+    for seed in 1..=n {
+        let out = Command::new(&me)
+            .arg(preset)
+            .args(&args[1..])
+            .arg(format!("scene.seed={seed}"))
+            .output()
+            .expect("child runs");
+        let row = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        // "| preset | wall | steps | ...": the seed replaces the preset.
+        let inner = cells.get(2..cells.len().saturating_sub(1)).unwrap_or_default();
+        println!("| {seed} | {} |", inner.join(" | "));
+        if let (Some(w), Some(s)) = (
+            cells.get(2).and_then(|c| c.parse::<f64>().ok()),
+            cells.get(3).and_then(|c| c.parse::<f64>().ok()),
+        ) {
+            walls.push(w);
+            steps.push(s);
+        }
+    }
+    let (w, sw, k) = mesogeo::geo_stats::compare::mean_sd(&walls);
+    let (s, ss, _) = mesogeo::geo_stats::compare::mean_sd(&steps);
+    println!(
+        "\n{preset}: {k} of {n} seeds at rest; wall {w:.1} +- {sw:.1} s (mean +- sd), \
+         steps {s:.0} +- {ss:.0}"
+    );
 }
