@@ -630,9 +630,16 @@ impl Backend for DemBackend {
     }
 
     fn step(&mut self, n: u64) {
-        for _ in 0..n {
-            self.one_step();
-        }
+        // The whole loop on a thread of the pool (a scope entered from outside runs there):
+        // each step's parallel region is then forked from a worker, which hands its chunks
+        // to the others through their queues, instead of being injected from the caller's
+        // thread, which sleeps on a lock until the pool has finished (perf on the Case 1
+        // pour: 8 % of samples on the caller, plus futex wake-ups, every step).
+        rayon::scope(|_| {
+            for _ in 0..n {
+                self.one_step();
+            }
+        });
     }
 
     fn steps(&self) -> u64 {
