@@ -41,7 +41,7 @@ pub(super) struct Layout {
 }
 
 impl Layout {
-    /// Cuts `n` slots into at most `threads` chunks of about equal pair counts; fewer when
+    /// Cuts `n` slots into at most `threads` chunks of about equal work; fewer when
     /// a pair would reach past the next chunk (a packing narrower than two rows per
     /// chunk), down to one chunk and no heads.
     pub(super) fn new(pairs: &[Pair], adj: &Adjacency, n: usize, threads: usize) -> Self {
@@ -60,11 +60,24 @@ impl Layout {
     }
 
     fn cut(pairs: &[Pair], adj: &Adjacency, n: usize, t: usize) -> Option<Self> {
-        let total = pairs.len();
+        // Work of slots 0..s: their pairs plus their disks' updates (a pair and an update
+        // cost about the same). Pairs alone left the falling top of a pour, many disks and
+        // few pairs, to one thread (chunks of 287 and 4713 disks at first contact).
+        let work = |s: usize| adj.own[s] as usize + s;
+        let total = work(n);
         let mut bounds = vec![0];
         for c in 1..t {
-            let want = (c * total / t) as u32;
-            let s = adj.own.partition_point(|&o| o < want).min(n);
+            let want = c * total / t;
+            // The first slot whose work reaches `want` (work grows with s).
+            let (mut s, mut hi) = (0, n);
+            while s < hi {
+                let mid = (s + hi) / 2;
+                if work(mid) < want {
+                    s = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
             if s <= *bounds.last()? || s >= n {
                 return None;
             }
