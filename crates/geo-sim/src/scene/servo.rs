@@ -120,6 +120,20 @@ mod tests {
         }
     }
 
+    /// A footing of 1 kg/m with the top speed out of the way (at 0.01 m/s it alone makes
+    /// these loads quasi-static) on a spring of k = 1e6 N/m per m, stepped at 1e-5 s: the
+    /// largest and the last reaction, N/m, and the servo.
+    fn fast_on_spring(ramp_time: f64, steps: usize) -> (f64, f64, Servo) {
+        let ft = FootingConfig {
+            speed: 10.0,
+            ..cfg(ramp_time)
+        };
+        let mut s = Servo::new(&ft, 1.0);
+        let loads = on_spring(&mut s, 1e6, 1e-5, steps);
+        let peak = loads.iter().copied().fold(0.0, f64::max);
+        (peak, loads[loads.len() - 1], s)
+    }
+
     /// The footing on a spring of stiffness k (N/m per m) whose top starts at z = 0; returns
     /// the reaction at every step.
     fn on_spring(s: &mut Servo, k: f64, dt: f64, steps: usize) -> Vec<f64> {
@@ -151,18 +165,8 @@ mod tests {
     fn a_ramp_of_twenty_periods_reaches_the_target_without_passing_it() {
         // k = 1e6 N/m, M = 1 kg/m: period 2 pi sqrt(M / k) = 6.3 ms; ramp 126 ms. An
         // undamped ramp of n periods swings by 1 / (n pi) of the load (10 periods: 2.9 %).
-        let (k, m, dt) = (1e6, 1.0, 1e-5);
-        let mut s = Servo::new(
-            &FootingConfig {
-                speed: 10.0,
-                ..cfg(0.126)
-            },
-            m,
-        );
-        let loads = on_spring(&mut s, k, dt, 30_000);
-        let peak = loads.iter().copied().fold(0.0, f64::max);
+        let (peak, end, s) = fast_on_spring(0.126, 30_000);
         assert!(peak < 1000.0 * 1.02, "peak {peak}");
-        let end = loads[loads.len() - 1];
         assert!((end / 1000.0 - 1.0).abs() < 1e-3, "end {end}");
         assert!(s.velocity().abs() < 1e-4, "{}", s.velocity());
     }
@@ -171,19 +175,8 @@ mod tests {
     fn without_a_ramp_the_dead_load_overshoots_and_damping_brings_it_back() {
         // A step load on an undamped spring peaks at twice its static value; local damping
         // takes a share of every swing and the reaction ends on the target.
-        let (k, m, dt) = (1e6, 1.0, 1e-5);
-        // Top speed out of the way: at 0.01 m/s it alone makes the load quasi-static here.
-        let mut s = Servo::new(
-            &FootingConfig {
-                speed: 10.0,
-                ..cfg(1e-5)
-            },
-            m,
-        );
-        let loads = on_spring(&mut s, k, dt, 100_000);
-        let peak = loads.iter().copied().fold(0.0, f64::max);
+        let (peak, end, _) = fast_on_spring(1e-5, 100_000);
         assert!(peak > 1000.0 * 1.3, "peak {peak}");
-        let end = loads[loads.len() - 1];
         assert!((end / 1000.0 - 1.0).abs() < 1e-3, "end {end}");
     }
 
