@@ -9,8 +9,9 @@
 //!
 //! The rest criterion is Case 1's (`settle`) plus, at the same successive checks, the load
 //! within `footing.load_tolerance` of its target and the footing's mean speed since the last
-//! check within Case 1's kinetic energy limit (as if it were a disk). Settlement is measured from the top of the
-//! highest disk under the footing before it was placed (where the first contact happens).
+//! check within Case 1's kinetic energy limit (as if it were a disk). Settlement is measured
+//! from the top of the highest disk under the footing before it was placed (where the first
+//! contact happens).
 
 use geo_core::{Footing, LoadRecord, Snapshot};
 

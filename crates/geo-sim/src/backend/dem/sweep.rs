@@ -17,8 +17,9 @@
 //!
 //! **Determinism.** A disk's sum is the start value (gravity) plus, in pair order, its
 //! j-side terms then its own run: the order the sweep adds them in, and the order a head's
-//! gather reads them in. So the bits do not depend on the number of chunks (tested on 1, 2
-//! and 3 threads), and one parallel region per step is all the threads wait on (the
+//! gather reads them in. Pairs apart add nothing in the sweep and zeros in a gather: a sum
+//! from +0 or -m g is unchanged by adding +-0 (round to nearest never makes it -0). So the
+//! bits do not depend on the number of chunks (tested on 1, 2 and 3 threads), and one parallel region per step is all the threads wait on (the
 //! earlier two passes, pairs then a gather of every disk, woke the pool twice).
 
 use rayon::prelude::*;
