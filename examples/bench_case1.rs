@@ -117,7 +117,9 @@ fn seeds(n: u64, args: &[String]) {
         let row = String::from_utf8_lossy(&out.stdout).trim().to_string();
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
         // "| preset | wall | steps | ...": the seed replaces the preset.
-        let inner = cells.get(2..cells.len().saturating_sub(1)).unwrap_or_default();
+        let inner = cells
+            .get(2..cells.len().saturating_sub(1))
+            .unwrap_or_default();
         println!("| {seed} | {} |", inner.join(" | "));
         if let (Some(w), Some(s)) = (
             cells.get(2).and_then(|c| c.parse::<f64>().ok()),
