@@ -81,16 +81,21 @@ fn main() {
         }
         return;
     }
-    println!(
-        "| preset | wall s | steps | sim s | H m | porosity | floor/weight | unbalanced | \
-         mean overlap/D | k_n used / physical N/m | peak MB |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    header("preset");
     let me = std::env::current_exe().expect("own path");
     for preset in ["fast", "balanced", "accurate"] {
         let out = Command::new(&me).arg(preset).output().expect("child runs");
         print!("{}", String::from_utf8_lossy(&out.stdout));
     }
+}
+
+/// The table's two header lines, `first` naming its first column (what the rows vary).
+fn header(first: &str) {
+    println!(
+        "| {first} | wall s | steps | sim s | H m | porosity | floor/weight | unbalanced | \
+         mean overlap/D | k_n used / physical N/m | peak MB |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
 }
 
 /// Seeds 1..=n of the preset in `args[0]` (with `args[1..]` set), each in a child; prints
@@ -100,11 +105,7 @@ fn seeds(n: u64, args: &[String]) {
         eprintln!("bench_case1: --seeds N needs a preset");
         std::process::exit(2)
     };
-    println!(
-        "| seed | wall s | steps | sim s | H m | porosity | floor/weight | unbalanced | \
-         mean overlap/D | k_n used / physical N/m | peak MB |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    header("seed");
     let me = std::env::current_exe().expect("own path");
     let (mut walls, mut steps) = (Vec::new(), Vec::new());
     for seed in 1..=n {

@@ -13,14 +13,16 @@
 //! earlier chunk's thread while its own thread runs, so no thread advances it or adds to
 //! its accumulator. Pairs with a head at either end also write their force to the pair
 //! buffer; after the chunks, each head gathers its forces from the buffer and is advanced.
-//! Heads are the disks within about two rows of a cut: ~5 % of 5000 disks on 2 threads.
+//! Heads are the disks within about two rows of a cut: 72-95 of the Case 1 pour's 5000 disks
+//! on 2 threads (2 %).
 //!
 //! **Determinism.** A disk's sum is the start value (gravity) plus, in pair order, its
 //! j-side terms then its own run: the order the sweep adds them in, and the order a head's
 //! gather reads them in. Pairs apart add nothing in the sweep and zeros in a gather: a sum
 //! from +0 or -m g is unchanged by adding +-0 (round to nearest never makes it -0). So the
-//! bits do not depend on the number of chunks (tested on 1, 2 and 3 threads), and one parallel region per step is all the threads wait on (the
-//! earlier two passes, pairs then a gather of every disk, woke the pool twice).
+//! bits do not depend on the number of chunks (tested on 1, 2 and 3 threads), and one
+//! parallel region per step is all the threads wait on (the earlier two passes, pairs then
+//! a gather of every disk, woke the pool twice).
 
 use rayon::prelude::*;
 
