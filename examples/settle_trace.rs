@@ -11,7 +11,8 @@
 //! ratios of `geo_sim::settle` (unbalanced, kinetic energy over m g D, net force over the
 //! weight), the kinetic energy of the spins, floor reaction over weight, the contact count,
 //! the fraction of disk-disk contacts at the Coulomb cap, the height of the mass centre (m:
-//! a pile that still compacts shows it falling) and the wall time.
+//! a pile that still compacts shows it falling), the Verlet list builds so far, the list's
+//! pairs and the wall time.
 //!
 //! `--soft S` pours at S x the stiffness (the step grows by 1 / sqrt(S)) until the rest
 //! criterion holds at `settle.consecutive_checks` checks, then raises the stiffness
@@ -81,6 +82,14 @@ fn parse() -> Result<Args, String> {
     Ok(a)
 }
 
+/// A backend setting by name (a count, printed as an integer).
+fn setting(b: &DemBackend, name: &str) -> u64 {
+    b.settings()
+        .into_iter()
+        .find(|(k, _)| *k == name)
+        .map_or(0, |(_, v)| v as u64)
+}
+
 fn main() {
     let a = match parse() {
         Ok(a) => a,
@@ -109,9 +118,9 @@ fn main() {
         a.soft
     );
     println!(
-        "| t s | unbalanced | KE/(m g D) | spin KE | net/W | floor/W | contacts | at cap | z mass centre m | wall s |"
+        "| t s | unbalanced | KE/(m g D) | spin KE | net/W | floor/W | contacts | at cap | z mass centre m | list builds | Verlet pairs | wall s |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let start = Instant::now();
     let mut soft = a.soft < 1.0;
     b.set_stiffness_scale(a.soft);
@@ -141,7 +150,7 @@ fn main() {
             .count() as f64
             / pairs.len().max(1) as f64;
         println!(
-            "| {:.3} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {} | {:.3} | {:.6} | {:.1} |",
+            "| {:.3} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {} | {:.3} | {:.6} | {} | {} | {:.1} |",
             b.sim_time(),
             bal.unbalanced_force_ratio,
             bal.kinetic_energy_ratio,
@@ -151,6 +160,8 @@ fn main() {
             s.contacts.len(),
             at_cap,
             zc,
+            setting(&b, "list_builds"),
+            setting(&b, "verlet_pairs"),
             start.elapsed().as_secs_f64()
         );
         held = if bal.holds(&cfg) { held + 1 } else { 0 };

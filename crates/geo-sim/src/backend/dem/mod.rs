@@ -160,8 +160,13 @@ macro_rules! step_ctx {
     };
 }
 
-// After the macro, which it uses.
+// After the macro, which they use.
+mod region;
 mod sweep;
+
+/// Steps left in a `step` call from which several chunks run in one region (`region`)
+/// rather than a fork of the pool per step (its threads' spawn is worth a few steps).
+const REGION_MIN_STEPS: u64 = 4;
 
 impl DemBackend {
     pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
@@ -312,7 +317,7 @@ impl DemBackend {
         self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
         self.layout = Layout::default();
         self.acc.clear();
-        // Zeros: a pair apart leaves its slot untouched (see `one_step`).
+        // Zeros: a pair apart leaves its slot untouched (see `sweep`).
         self.pair_force.clear();
         self.pair_force
             .resize(self.pairs.len(), PairForce::default());
@@ -368,22 +373,40 @@ impl DemBackend {
         self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
     }
 
-    fn one_step(&mut self) {
+    /// Runs 1 to `left` steps: one sweep, or on several chunks and enough steps left a
+    /// region up to the next list build. Returns the steps run.
+    fn some_steps(&mut self, left: u64) -> u64 {
         self.maybe_rebuild();
         self.on_footing.resize(self.kin.len(), 0.0);
-        self.sweep();
+        let k = if left >= REGION_MIN_STEPS && self.chunks_now() > 1 {
+            let (k, due) = self.region(left);
+            if due {
+                self.rebuild_due.store(true, Ordering::Relaxed);
+            }
+            k
+        } else {
+            self.sweep();
+            1
+        };
         if let Some(f) = self.footing.as_mut() {
             // Summed in disk order: deterministic. The soil pushes the footing up.
             f.load = -self.on_footing.iter().sum::<f64>();
             f.contacts = self.touching.iter().filter(|t| *t & 1 << 3 != 0).count();
-            f.geometry.bottom += f.vz * self.dt;
+            // One addition per step, as the region's threads add it to their copies.
+            for _ in 0..k {
+                f.geometry.bottom += f.vz * self.dt;
+            }
         }
-        self.steps += 1;
-        self.time += self.dt;
+        self.steps += k;
+        for _ in 0..k {
+            self.time += self.dt;
+        }
+        k
     }
 }
 
 /// What advancing a disk needs besides the disk: the step's constants.
+#[derive(Clone)]
 struct StepCtx<'a> {
     law: Law,
     dt: f64,
@@ -636,8 +659,9 @@ impl Backend for DemBackend {
         // thread, which sleeps on a lock until the pool has finished (perf on the Case 1
         // pour: 8 % of samples on the caller, plus futex wake-ups, every step).
         rayon::scope(|_| {
-            for _ in 0..n {
-                self.one_step();
+            let mut left = n;
+            while left > 0 {
+                left -= self.some_steps(left);
             }
         });
     }
@@ -768,6 +792,7 @@ impl Backend for DemBackend {
             ("tangential_damping", self.law.tangential_damping),
             ("local_damping", self.local_damping),
             ("list_builds", self.builds as f64),
+            ("verlet_pairs", self.pairs.len() as f64),
         ]
     }
 
@@ -907,8 +932,9 @@ mod tests {
         assert!((b.law.kn - cfg.particles.youngs_modulus * THICKNESS).abs() < 1e-6);
     }
 
-    /// Forces are summed in a fixed order: one chunk and two or three (`sweep`) give the
-    /// same bits, through list builds, frictional walls and a footing pushed into the pile.
+    /// Forces are summed in a fixed order: one chunk and two or three (`sweep`), stepped one
+    /// at a time or in regions (`region`), give the same bits, through list builds,
+    /// frictional walls and a footing pushed into the pile.
     #[test]
     fn results_do_not_depend_on_the_thread_count() {
         let cfg = scene(&[
@@ -940,7 +966,11 @@ mod tests {
                     };
                     b.add_footing(footing, 0.2);
                     b.set_footing_velocity(-0.2);
-                    b.step(1500);
+                    // Single steps (a fork of the pool each), then a region per list build.
+                    for _ in 0..50 {
+                        b.step(1);
+                    }
+                    b.step(1450);
                     let cut = (b.layout.chunks(), b.layout.heads().len());
                     (b.snapshot(), b.footing().map(|f| f.load), b.builds, cut)
                 })

@@ -38,19 +38,49 @@ pub(super) struct Layout {
     bounds: Vec<usize>,
     pair_bounds: Vec<usize>,
     /// Per slot: a head (receives a pair from an earlier chunk).
-    head: Vec<bool>,
+    pub(super) head: Vec<bool>,
+    /// Per slot: a head, or a disk with a pair to a head or into the next chunk; the
+    /// others take the sweep's plain path (no head or chunk-end tests per pair).
+    edge: Vec<bool>,
     /// The heads' slots, ascending.
     heads: Vec<usize>,
+}
+
+/// Per slot s, the estimated sweep work of slots 0..s (`work[n]` the total): a disk's
+/// update and a touching pair cost about one unit each, a pair apart (a distance test)
+/// a fifth. Pairs alone left the falling top of a pour, many disks and few pairs, to one
+/// thread (chunks of 287 and 4713 disks at first contact); pairs with their disks but not
+/// their contacts left the compressed bottom of the lattice benchmark's crystal (all its
+/// pairs touching) 20 % more work than the top (perf, session 6).
+fn work_before(pairs: &[Pair], kin: &[Kin]) -> Vec<f64> {
+    let mut per = vec![1.0; kin.len()];
+    for p in pairs {
+        let (a, b) = (&kin[p.i as usize], &kin[p.j as usize]);
+        let d2 = (b.x[0] - a.x[0]).powi(2) + (b.x[1] - a.x[1]).powi(2);
+        per[p.i as usize] += if d2 < (a.r + b.r).powi(2) { 1.0 } else { 0.2 };
+    }
+    let mut work = Vec::with_capacity(kin.len() + 1);
+    let mut sum = 0.0;
+    work.push(0.0);
+    for w in per {
+        sum += w;
+        work.push(sum);
+    }
+    work
 }
 
 impl Layout {
     /// Cuts `n` slots into at most `threads` chunks of about equal work; fewer when
     /// a pair would reach past the next chunk (a packing narrower than two rows per
     /// chunk), down to one chunk and no heads.
-    pub(super) fn new(pairs: &[Pair], adj: &Adjacency, n: usize, threads: usize) -> Self {
-        for t in (2..=threads.min(n / 2)).rev() {
-            if let Some(l) = Self::cut(pairs, adj, n, t) {
-                return Self { threads, ..l };
+    pub(super) fn new(pairs: &[Pair], adj: &Adjacency, kin: &[Kin], threads: usize) -> Self {
+        let n = kin.len();
+        if threads >= 2 && n >= 4 {
+            let work = work_before(pairs, kin);
+            for t in (2..=threads.min(n / 2)).rev() {
+                if let Some(l) = Self::cut(pairs, adj, &work, t) {
+                    return Self { threads, ..l };
+                }
             }
         }
         Self {
@@ -58,29 +88,19 @@ impl Layout {
             bounds: vec![0, n],
             pair_bounds: vec![0, pairs.len()],
             head: vec![false; n],
+            edge: vec![false; n],
             heads: Vec::new(),
         }
     }
 
-    fn cut(pairs: &[Pair], adj: &Adjacency, n: usize, t: usize) -> Option<Self> {
-        // Work of slots 0..s: their pairs plus their disks' updates (a pair and an update
-        // cost about the same). Pairs alone left the falling top of a pour, many disks and
-        // few pairs, to one thread (chunks of 287 and 4713 disks at first contact).
-        let work = |s: usize| adj.own[s] as usize + s;
-        let total = work(n);
+    fn cut(pairs: &[Pair], adj: &Adjacency, work: &[f64], t: usize) -> Option<Self> {
+        let n = work.len() - 1;
+        let total = work[n];
         let mut bounds = vec![0];
         for c in 1..t {
-            let want = c * total / t;
+            let want = c as f64 * total / t as f64;
             // The first slot whose work reaches `want` (work grows with s).
-            let (mut s, mut hi) = (0, n);
-            while s < hi {
-                let mid = (s + hi) / 2;
-                if work(mid) < want {
-                    s = mid + 1;
-                } else {
-                    hi = mid;
-                }
-            }
+            let s = work.partition_point(|&w| w < want).min(n);
             if s <= *bounds.last()? || s >= n {
                 return None;
             }
@@ -99,6 +119,11 @@ impl Layout {
             }
             head[p.j as usize] |= cj > ci;
         }
+        let mut edge = head.clone();
+        for p in pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            edge[i] |= head[j] || chunk[j] != chunk[i];
+        }
         let heads = (0..n).filter(|&s| head[s]).collect();
         let pair_bounds = bounds.iter().map(|&s| adj.own[s] as usize).collect();
         Some(Self {
@@ -106,8 +131,14 @@ impl Layout {
             pair_bounds,
             bounds,
             head,
+            edge,
             heads,
         })
+    }
+
+    /// Number of chunks.
+    pub(super) fn chunks(&self) -> usize {
+        self.bounds.len() - 1
     }
 
     /// True when made for `threads` threads.
@@ -115,10 +146,12 @@ impl Layout {
         self.threads == threads && self.head.len() == n
     }
 
-    /// Number of chunks.
-    #[cfg(test)]
-    pub(super) fn chunks(&self) -> usize {
-        self.bounds.len() - 1
+    /// The heads of chunk `c`, ascending.
+    pub(super) fn heads_of(&self, c: usize) -> &[usize] {
+        let (lo, hi) = (self.bounds[c], self.bounds[c + 1]);
+        let a = self.heads.partition_point(|&h| h < lo);
+        let b = self.heads.partition_point(|&h| h < hi);
+        &self.heads[a..b]
     }
 
     #[cfg(test)]
@@ -128,8 +161,8 @@ impl Layout {
 }
 
 /// One chunk's share of the state: its slots `start..start + kin.len()` and its disks' own
-/// pairs, `pair0..pair0 + pairs.len()`.
-struct Chunk<'a> {
+/// pairs from `pair0` (their forces are apart, in `Parts::pair_force`).
+pub(super) struct Chunk<'a> {
     start: usize,
     pair0: usize,
     kin: &'a mut [Kin],
@@ -139,8 +172,15 @@ struct Chunk<'a> {
     on_footing: &'a mut [f64],
     acc: &'a mut [[f64; 3]],
     pairs: &'a mut [Pair],
-    pair_force: &'a mut [PairForce],
     cn: &'a [f64],
+}
+
+/// The backend's arrays cut along a layout: per chunk its state, its pairs' force buffer
+/// and its heads' ghost copy (apart, because the neighbouring chunks read those two).
+pub(super) struct Parts<'a> {
+    pub(super) chunks: Vec<Chunk<'a>>,
+    pub(super) pair_force: Vec<&'a mut [PairForce]>,
+    pub(super) ghost: Vec<&'a mut [Kin]>,
 }
 
 /// Cuts `v` into the mutable parts `bounds[k]..bounds[k + 1]` (increasing, from
@@ -158,13 +198,12 @@ fn split_at_all<'a, T>(mut v: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]>
 }
 
 impl DemBackend {
-    /// Advances every disk by one step (module docs).
-    pub(super) fn sweep(&mut self) {
+    /// Fits the layout, the sums and the heads' ghosts to the present list and thread
+    /// count, then cuts the arrays along the layout. The layout comes back beside the
+    /// parts, which borrow the rest of the backend, with the step's constants.
+    pub(super) fn parts(&mut self) -> (Parts<'_>, &Layout, &Adjacency, StepCtx<'_>) {
         let n = self.kin.len();
-        let threads = rayon::current_num_threads();
-        if !self.layout.fits(threads, n) {
-            self.layout = Layout::new(&self.pairs, &self.adjacency, n, threads);
-        }
+        self.chunks_now();
         if self.acc.len() != n {
             let g = self.gravity;
             self.acc = self.body.iter().map(|b| b.start_sum(g)).collect();
@@ -175,125 +214,164 @@ impl DemBackend {
         for &h in &self.layout.heads {
             self.ghost[h] = self.kin[h];
         }
-        let ctx = step_ctx!(self);
-        let layout = &self.layout;
+        let Self {
+            kin,
+            body,
+            walls,
+            touching,
+            on_footing,
+            acc,
+            pairs,
+            pair_cn,
+            pair_force,
+            ghost,
+            layout,
+            adjacency,
+            ..
+        } = self;
         let (bounds, pair_bounds) = (&layout.bounds, &layout.pair_bounds);
-        let parts = split_at_all(&mut self.kin, bounds)
+        let chunks = split_at_all(kin, bounds)
             .into_iter()
-            .zip(split_at_all(&mut self.walls, bounds))
-            .zip(split_at_all(&mut self.touching, bounds))
-            .zip(split_at_all(&mut self.on_footing, bounds))
-            .zip(split_at_all(&mut self.acc, bounds))
-            .zip(split_at_all(&mut self.pairs, pair_bounds))
-            .zip(split_at_all(&mut self.pair_force, pair_bounds))
-            .enumerate();
-        let chunks: Vec<Chunk> = parts
+            .zip(split_at_all(walls, bounds))
+            .zip(split_at_all(touching, bounds))
+            .zip(split_at_all(on_footing, bounds))
+            .zip(split_at_all(acc, bounds))
+            .zip(split_at_all(pairs, pair_bounds))
+            .enumerate()
             .map(
-                |(c, ((((((kin, walls), touching), on_footing), acc), pairs), pair_force))| Chunk {
+                |(c, (((((kin, walls), touching), on_footing), acc), pairs))| Chunk {
                     start: bounds[c],
                     pair0: pair_bounds[c],
                     kin,
-                    body: &self.body[bounds[c]..bounds[c + 1]],
+                    body: &body[bounds[c]..bounds[c + 1]],
                     walls,
                     touching,
                     on_footing,
                     acc,
                     pairs,
-                    pair_force,
-                    cn: &self.pair_cn[pair_bounds[c]..pair_bounds[c + 1]],
+                    cn: &pair_cn[pair_bounds[c]..pair_bounds[c + 1]],
                 },
             )
             .collect();
-        let (adj, ghost) = (&self.adjacency, &self.ghost);
-        if chunks.len() == 1 {
-            for c in chunks {
-                sweep_chunk::<false>(&ctx, adj, &layout.head, ghost, c);
-            }
-        } else {
-            chunks
-                .into_par_iter()
-                .for_each(|c| sweep_chunk::<true>(&ctx, adj, &layout.head, ghost, c));
+        let parts = Parts {
+            chunks,
+            pair_force: split_at_all(pair_force, pair_bounds),
+            ghost: split_at_all(ghost, bounds),
+        };
+        (parts, layout, adjacency, step_ctx!(self))
+    }
+
+    /// The number of chunks of the layout for the present list and thread count (made
+    /// anew when either has changed).
+    pub(super) fn chunks_now(&mut self) -> usize {
+        let (n, threads) = (self.kin.len(), rayon::current_num_threads());
+        if !self.layout.fits(threads, n) {
+            self.layout = Layout::new(&self.pairs, &self.adjacency, &self.kin, threads);
         }
-        let pf = &self.pair_force;
-        for &h in &layout.heads {
-            let b = &self.body[h];
-            let mut f = b.start_sum(ctx.g);
-            for &q in adj.other(h) {
-                let c = &pf[q as usize];
-                f[0] -= c.f[0];
-                f[1] -= c.f[1];
-                f[2] += c.ft;
-            }
-            for c in &pf[adj.own(h)] {
-                f[0] += c.f[0];
-                f[1] += c.f[1];
-                f[2] += c.ft;
-            }
-            advance(
+        self.layout.chunks()
+    }
+
+    /// Advances every disk by one step (module docs).
+    pub(super) fn sweep(&mut self) {
+        let (mut parts, layout, adj, ctx) = self.parts();
+        if parts.chunks.len() == 1 {
+            sweep_chunk::<false>(
                 &ctx,
-                &mut self.kin[h],
-                b,
-                &mut self.walls[h],
-                &mut self.touching[h],
-                &mut self.on_footing[h],
-                f,
+                layout,
+                adj,
+                &[],
+                &mut parts.chunks[0],
+                parts.pair_force[0],
             );
+            return;
+        }
+        let Parts {
+            chunks,
+            pair_force,
+            ghost,
+        } = &mut parts;
+        let ghost_of_next = ghost.iter().skip(1).map(|g| &**g).chain([&[][..]]);
+        chunks
+            .par_iter_mut()
+            .zip(pair_force.par_iter_mut())
+            .zip(ghost_of_next.collect::<Vec<_>>())
+            .for_each(|((c, pf), g)| sweep_chunk::<true>(&ctx, layout, adj, g, c, pf));
+        for t in 1..chunks.len() {
+            let (before, own) = pair_force.split_at_mut(t);
+            let pf = (&*before[t - 1], &*own[0]);
+            finish_heads(&ctx, adj, layout.heads_of(t), &mut chunks[t], pf, ghost[t]);
         }
     }
 }
 
-/// The sweep over one chunk: every pair whose i is in it, every disk in it but its heads.
-/// `CUT` false: the only chunk, without heads; compiled apart so that its inner loop tests
-/// neither heads nor chunk ends (they cost one thread 10 %).
-fn sweep_chunk<const CUT: bool>(
+/// Advances chunk `c`'s heads (slots `heads`), once every chunk has been swept: each sums
+/// its forces from the pair buffers of the chunk before (`pf.0`) and its own (`pf.1`), in
+/// pair order, and leaves its new state in the chunk's ghost copy for the next step.
+pub(super) fn finish_heads(
     ctx: &StepCtx,
     adj: &Adjacency,
-    head: &[bool],
-    ghost: &[Kin],
-    c: Chunk,
+    heads: &[usize],
+    c: &mut Chunk,
+    pf: (&[PairForce], &[PairForce]),
+    ghost: &mut [Kin],
 ) {
-    let (law, dt) = (ctx.law, ctx.dt);
-    let end = c.start + c.kin.len();
+    let (before, own) = pf;
+    let own0 = c.pair0;
+    let before0 = own0 - before.len();
+    for &h in heads {
+        let lh = h - c.start;
+        let b = &c.body[lh];
+        let mut f = b.start_sum(ctx.g);
+        for &q in adj.other(h) {
+            let q = q as usize;
+            let p = if q < own0 {
+                &before[q - before0]
+            } else {
+                &own[q - own0]
+            };
+            f[0] -= p.f[0];
+            f[1] -= p.f[1];
+            f[2] += p.ft;
+        }
+        for p in &own[adj.own(h).start - own0..adj.own(h).end - own0] {
+            f[0] += p.f[0];
+            f[1] += p.f[1];
+            f[2] += p.ft;
+        }
+        advance(
+            ctx,
+            &mut c.kin[lh],
+            b,
+            &mut c.walls[lh],
+            &mut c.touching[lh],
+            &mut c.on_footing[lh],
+            f,
+        );
+        ghost[lh] = c.kin[lh];
+    }
+}
+
+/// The sweep over one chunk: every pair whose i is in it, every disk in it but its heads.
+/// `CUT` false: the only chunk, without heads. With `CUT`, only the disks on an edge
+/// (`Layout::edge`) take the path that tests heads and the chunk's end per pair: those
+/// tests on every pair had cost a thread 10-20 % over the one-chunk sweep.
+pub(super) fn sweep_chunk<const CUT: bool>(
+    ctx: &StepCtx,
+    layout: &Layout,
+    adj: &Adjacency,
+    next_ghost: &[Kin],
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+) {
     for li in 0..c.kin.len() {
         let i = li + c.start;
-        let a = c.kin[li];
-        let hi = CUT && head[i];
-        for q in adj.own(i) {
-            let lq = q - c.pair0;
-            let p = &mut c.pairs[lq];
-            let j = p.j as usize;
-            // j > i: still at the step's start, in this chunk or a head of the next.
-            let b = if !CUT || j < end {
-                &c.kin[j - c.start]
-            } else {
-                &ghost[j]
-            };
-            let hj = CUT && head[j];
-            // A head's pairs go to the buffer its gather reads; the rest to the sums only
-            // (not writing the buffer saved 10-15 % on one thread).
-            let mut local = PairForce::default();
-            let out = if hi || hj {
-                &mut c.pair_force[lq]
-            } else {
-                &mut local
-            };
-            if pair_force(&law, dt, &a, b, p, c.cn[lq], out) {
-                if !hi {
-                    c.acc[li][0] += out.f[0];
-                    c.acc[li][1] += out.f[1];
-                    c.acc[li][2] += out.ft;
-                }
-                if !hj {
-                    // Not a head: j is in this chunk.
-                    let aj = &mut c.acc[j - c.start];
-                    aj[0] -= out.f[0];
-                    aj[1] -= out.f[1];
-                    aj[2] += out.ft;
-                }
+        if CUT && layout.edge[i] {
+            disk_pairs::<true>(ctx, layout, adj, next_ghost, c, forces, li);
+            if layout.head[i] {
+                continue;
             }
-        }
-        if hi {
-            continue;
+        } else {
+            disk_pairs::<false>(ctx, layout, adj, next_ghost, c, forces, li);
         }
         let b = &c.body[li];
         let f = std::mem::replace(&mut c.acc[li], b.start_sum(ctx.g));
@@ -306,5 +384,58 @@ fn sweep_chunk<const CUT: bool>(
             &mut c.on_footing[li],
             f,
         );
+    }
+}
+
+/// Disk `li`'s own pairs into the sums. `EDGE`: it or a partner may be a head, and a
+/// partner may lie in the next chunk (read through its ghost).
+#[inline(always)]
+fn disk_pairs<const EDGE: bool>(
+    ctx: &StepCtx,
+    layout: &Layout,
+    adj: &Adjacency,
+    next_ghost: &[Kin],
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+    li: usize,
+) {
+    let (law, dt) = (ctx.law, ctx.dt);
+    let end = c.start + c.kin.len();
+    let i = li + c.start;
+    let a = c.kin[li];
+    let hi = EDGE && layout.head[i];
+    for q in adj.own(i) {
+        let lq = q - c.pair0;
+        let p = &mut c.pairs[lq];
+        let j = p.j as usize;
+        // j > i: still at the step's start, in this chunk or a head of the next.
+        let b = if !EDGE || j < end {
+            &c.kin[j - c.start]
+        } else {
+            &next_ghost[j - end]
+        };
+        let hj = EDGE && layout.head[j];
+        // A head's pairs go to the buffer its gather reads; the rest to the sums only
+        // (not writing the buffer saved 10-15 % on one thread).
+        let mut local = PairForce::default();
+        let out = if hi || hj {
+            &mut forces[lq]
+        } else {
+            &mut local
+        };
+        if pair_force(&law, dt, &a, b, p, c.cn[lq], out) {
+            if !hi {
+                c.acc[li][0] += out.f[0];
+                c.acc[li][1] += out.f[1];
+                c.acc[li][2] += out.ft;
+            }
+            if !hj {
+                // Not a head: j is in this chunk.
+                let aj = &mut c.acc[j - c.start];
+                aj[0] -= out.f[0];
+                aj[1] -= out.f[1];
+                aj[2] += out.ft;
+            }
+        }
     }
 }

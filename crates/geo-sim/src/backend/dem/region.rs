@@ -1,0 +1,275 @@
+//! Many steps in one parallel region: one thread per chunk for all the steps between two
+//! list builds, with two barriers per step, instead of a fork and join of the pool per step.
+//!
+//! **Why.** A Case 1 step on two threads takes ~120 us; the pool's fork and join (waking the
+//! idle worker, stealing its chunk, the caller's wait) took about a third of it: two
+//! one-thread processes side by side stepped 6e7 particle-steps/s together where one
+//! two-thread process stepped 4.2e7 (session 5, `bench_dem`). A barrier that spins meets
+//! the other thread within a microsecond; past 50 us of spinning it sleeps, so that an
+//! oversubscribed machine (tests beside each other) is not spun to a standstill.
+//!
+//! **A step in the region**, chunk t's thread: (1) sweep chunk t (`sweep_chunk`, the same
+//! code as the one-step path); barrier; (2) finish chunk t's heads (`finish_heads`: their
+//! sums read the pair buffers of chunks t - 1 and t, and their new state goes to chunk t's
+//! ghost copy, which chunk t - 1 reads in the next sweep); barrier, which also tells every
+//! thread whether any disk flagged a list build. The region ends after that step or after
+//! `n` steps; the caller rebuilds and opens the next one. The two shared buffers (pair
+//! forces and ghosts) sit behind one lock per chunk, which the barriers leave uncontended
+//! (a lock is taken and released inside a phase, never held across a barrier), so the
+//! sharing is checked by the compiler and costs four uncontended lock pairs per step.
+//!
+//! **Same bits** as the one-step path: each disk's sum and update are the same code on the
+//! same values in the same order, and the footing's position advances by the same
+//! additions (tested through `results_do_not_depend_on_the_thread_count`).
+//!
+//! The threads are the process's own (`std::thread::scope`), not the pool's: a region's
+//! threads must all run at once, which a pool whose other workers are busy (an ensemble)
+//! does not promise, and a barrier would then wait for a task queued behind itself. The
+//! spawn (~20-50 us) is paid once per list build (every 200-500 steps in a pour).
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
+use std::time::{Duration, Instant};
+
+use super::sweep::{Chunk, Parts, finish_heads, sweep_chunk};
+use super::{DemBackend, Kin, PairForce, StepCtx};
+
+/// How long a barrier wait spins (yielding the core every few microseconds, so that a
+/// thread of the region waiting for it on an oversubscribed machine gets to run) before it
+/// sleeps. Long: a virtual core that sleeps halts, and on a busy host waking it again
+/// took far longer than the step (2 threads at 50 us: one core idle two thirds of the
+/// time, no faster than 1 thread; `/proc/stat`, session 6).
+const SPIN_FOR: Duration = Duration::from_millis(2);
+
+/// A reusable barrier for a region's threads that spins, then sleeps on a condition
+/// variable, and combines one flag per wait (the OR over the threads, the same answer to
+/// each).
+struct SpinBarrier {
+    threads: usize,
+    arrived: AtomicUsize,
+    generation: AtomicUsize,
+    /// The flag of wait g in `flags[g % 2]`: the other slot is cleared for the next wait
+    /// only by its last arrival, once every thread has read this one.
+    flags: [AtomicBool; 2],
+    /// Set when a thread of the region panicked: the others stop waiting for it.
+    poisoned: AtomicBool,
+    /// Threads asleep on `wake`; the last arrival takes `lock` to notify only when some are.
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+impl SpinBarrier {
+    fn new(threads: usize) -> Self {
+        Self {
+            threads,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            flags: [AtomicBool::new(false), AtomicBool::new(false)],
+            poisoned: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        }
+    }
+
+    /// Waits for every thread; true when any of them passed `flag` true.
+    fn wait(&self, flag: bool) -> bool {
+        let g = self.generation.load(Ordering::SeqCst);
+        if flag {
+            self.flags[g % 2].store(true, Ordering::Relaxed);
+        }
+        // AcqRel: the last arrival sees every flag stored before an arrival.
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
+            self.arrived.store(0, Ordering::Relaxed);
+            self.flags[(g + 1) % 2].store(false, Ordering::Relaxed);
+            // SeqCst with the sleepers' count: either a sleeper sees the new generation
+            // before it sleeps, or this sees it counted and wakes it under the lock.
+            self.generation.store(g + 1, Ordering::SeqCst);
+            if self.sleepers.load(Ordering::SeqCst) > 0 {
+                let _l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+                self.wake.notify_all();
+            }
+        } else {
+            let start = Instant::now();
+            let mut spins = 0u32;
+            while self.generation.load(Ordering::Acquire) == g {
+                self.check_poison();
+                spins += 1;
+                std::hint::spin_loop();
+                if spins.is_multiple_of(64) {
+                    if start.elapsed() > SPIN_FOR {
+                        self.sleep_past(g);
+                        break;
+                    }
+                    std::thread::yield_now();
+                }
+            }
+        }
+        self.flags[g % 2].load(Ordering::Relaxed)
+    }
+
+    /// Sleeps until the generation moves past `g`.
+    fn sleep_past(&self, g: usize) {
+        let mut l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        while self.generation.load(Ordering::SeqCst) == g {
+            self.check_poison();
+            // Timed: a poisoning thread does not notify.
+            l = self
+                .wake
+                .wait_timeout(l, Duration::from_millis(1))
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
+    }
+
+    fn check_poison(&self) {
+        if self.poisoned.load(Ordering::Relaxed) {
+            panic!("a thread of the DEM's parallel region panicked");
+        }
+    }
+}
+
+/// Poisons the barrier when its thread unwinds, so that the others do not wait forever.
+struct PoisonOnPanic<'a>(&'a SpinBarrier);
+
+impl Drop for PoisonOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.poisoned.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+// A poisoned lock means a panic in another thread of the region, which the scope
+// re-raises; the data are not read after it.
+fn read<'a, T>(l: &'a RwLock<T>) -> RwLockReadGuard<'a, T> {
+    l.read().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn write<'a, T>(l: &'a RwLock<T>) -> RwLockWriteGuard<'a, T> {
+    l.write().unwrap_or_else(PoisonError::into_inner)
+}
+
+impl DemBackend {
+    /// Runs 1 to `n` steps in one region of one thread per chunk (the layout must have two
+    /// or more), ending after the first step that flags a list build. Returns the steps
+    /// run and whether a build is due; the caller does the per-step bookkeeping.
+    pub(super) fn region(&mut self, n: u64) -> (u64, bool) {
+        let (parts, layout, adj, ctx) = self.parts();
+        let Parts {
+            chunks,
+            pair_force,
+            ghost,
+        } = parts;
+        let threads = chunks.len();
+        debug_assert!(threads > 1 && n > 0);
+        let forces: Vec<RwLock<&mut [PairForce]>> =
+            pair_force.into_iter().map(RwLock::new).collect();
+        let ghosts: Vec<RwLock<&mut [Kin]>> = ghost.into_iter().map(RwLock::new).collect();
+        let dues: Vec<AtomicBool> = (0..threads).map(|_| AtomicBool::new(false)).collect();
+        let barrier = SpinBarrier::new(threads);
+        let run = |t: usize, mut c: Chunk| -> (u64, bool) {
+            let _poison = PoisonOnPanic(&barrier);
+            // Each thread's own build flag and its own copy of the footing's position.
+            let mut ctx = StepCtx {
+                due: &dues[t],
+                ..ctx.clone()
+            };
+            let heads = layout.heads_of(t);
+            let mut k = 0;
+            loop {
+                {
+                    let mut own = write(&forces[t]);
+                    let next = ghosts.get(t + 1).map(read);
+                    let next_ghost: &[Kin] = next.as_ref().map_or(&[], |g| &g[..]);
+                    sweep_chunk::<true>(&ctx, layout, adj, next_ghost, &mut c, &mut own);
+                }
+                barrier.wait(false);
+                if t > 0 {
+                    let (before, own) = (read(&forces[t - 1]), read(&forces[t]));
+                    let mut g = write(&ghosts[t]);
+                    finish_heads(&ctx, adj, heads, &mut c, (&before, &own), &mut g);
+                }
+                k += 1;
+                if let Some((f, _, vz)) = ctx.footing.as_mut() {
+                    f.bottom += *vz * ctx.dt;
+                }
+                let due = barrier.wait(dues[t].swap(false, Ordering::Relaxed));
+                if due || k == n {
+                    return (k, due);
+                }
+            }
+        };
+        let run = &run;
+        std::thread::scope(|s| {
+            let mut chunks = chunks.into_iter();
+            let first = chunks.next();
+            let others: Vec<_> = chunks
+                .enumerate()
+                .map(|(t, c)| s.spawn(move || run(t + 1, c)))
+                .collect();
+            let mine = first.map(|c| run(0, c));
+            for h in others {
+                if let Err(e) = h.join() {
+                    std::panic::resume_unwind(e);
+                }
+            }
+            mine.unwrap_or((0, false))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every thread gets the OR of the flags of each wait, wait after wait, whichever
+    /// thread arrives last.
+    #[test]
+    fn the_barrier_combines_each_waits_flags() {
+        let barrier = SpinBarrier::new(3);
+        let seen: Vec<Vec<bool>> = std::thread::scope(|s| {
+            let hs: Vec<_> = (0..3)
+                .map(|t| {
+                    let b = &barrier;
+                    s.spawn(move || {
+                        (0..200)
+                            .map(|w: usize| {
+                                if (w + t).is_multiple_of(7) {
+                                    std::thread::yield_now();
+                                }
+                                // Wait w is flagged by thread w % 3 when w % 4 == 0.
+                                b.wait(w.is_multiple_of(4) && w % 3 == t)
+                            })
+                            .collect()
+                    })
+                })
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let want: Vec<bool> = (0..200).map(|w: usize| w.is_multiple_of(4)).collect();
+        for s in &seen {
+            assert_eq!(s, &want);
+        }
+    }
+
+    /// A thread that panics inside the region does not leave the others waiting.
+    #[test]
+    fn a_panic_releases_the_other_threads() {
+        let barrier = SpinBarrier::new(2);
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            std::thread::scope(|s| {
+                s.spawn(|| {
+                    let _p = PoisonOnPanic(&barrier);
+                    panic!("boom");
+                });
+                let _p = PoisonOnPanic(&barrier);
+                barrier.wait(false);
+            })
+        }));
+        assert!(r.is_err());
+    }
+}
