@@ -14,9 +14,10 @@
 //! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
 //! its sum is complete; on several threads the disks are cut into one contiguous chunk per
-//! thread and the few disks on a cut finish after the chunks. Every disk's sum adds the same
-//! terms in the same order whatever the number of chunks: the result is bit-identical for
-//! any number of threads (tested).
+//! thread and the few disks on a cut finish after the chunks; the steps between two list
+//! builds run in one parallel region of one thread per chunk (`region`). Every disk's sum
+//! adds the same terms in the same order whatever the number of chunks: the result is
+//! bit-identical for any number of threads (tested).
 
 pub mod law;
 pub mod neighbours;
@@ -653,11 +654,12 @@ impl Backend for DemBackend {
     }
 
     fn step(&mut self, n: u64) {
-        // The whole loop on a thread of the pool (a scope entered from outside runs there):
-        // each step's parallel region is then forked from a worker, which hands its chunks
-        // to the others through their queues, instead of being injected from the caller's
-        // thread, which sleeps on a lock until the pool has finished (perf on the Case 1
-        // pour: 8 % of samples on the caller, plus futex wake-ups, every step).
+        // The whole loop on a thread of the pool (a scope entered from outside runs there),
+        // which sets the thread count. A run of a few steps or more goes by regions
+        // (`region`); a single step forks its chunks from a worker, which hands them to the
+        // others through their queues, instead of being injected from the caller's thread,
+        // which sleeps on a lock until the pool has finished (perf on the Case 1 pour: 8 %
+        // of samples on the caller, plus futex wake-ups, every step).
         rayon::scope(|_| {
             let mut left = n;
             while left > 0 {

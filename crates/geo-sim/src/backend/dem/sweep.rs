@@ -20,9 +20,9 @@
 //! j-side terms then its own run: the order the sweep adds them in, and the order a head's
 //! gather reads them in. Pairs apart add nothing in the sweep and zeros in a gather: a sum
 //! from +0 or -m g is unchanged by adding +-0 (round to nearest never makes it -0). So the
-//! bits do not depend on the number of chunks (tested on 1, 2 and 3 threads), and one
-//! parallel region per step is all the threads wait on (the earlier two passes, pairs then
-//! a gather of every disk, woke the pool twice).
+//! bits do not depend on the number of chunks (tested on 1, 2 and 3 threads). A single
+//! step forks the chunks on the pool; longer runs keep one thread per chunk for all the
+//! steps up to the next list build (`region`).
 
 use rayon::prelude::*;
 
@@ -173,6 +173,22 @@ pub(super) struct Chunk<'a> {
     acc: &'a mut [[f64; 3]],
     pairs: &'a mut [Pair],
     cn: &'a [f64],
+}
+
+impl Chunk<'_> {
+    /// Advances the chunk's disk `li` by the step from its force sum `f` (`advance`).
+    #[inline(always)]
+    fn advance(&mut self, ctx: &StepCtx, li: usize, f: [f64; 3]) {
+        advance(
+            ctx,
+            &mut self.kin[li],
+            &self.body[li],
+            &mut self.walls[li],
+            &mut self.touching[li],
+            &mut self.on_footing[li],
+            f,
+        );
+    }
 }
 
 /// The backend's arrays cut along a layout: per chunk its state, its pairs' force buffer
@@ -338,15 +354,7 @@ pub(super) fn finish_heads(
             f[1] += p.f[1];
             f[2] += p.ft;
         }
-        advance(
-            ctx,
-            &mut c.kin[lh],
-            b,
-            &mut c.walls[lh],
-            &mut c.touching[lh],
-            &mut c.on_footing[lh],
-            f,
-        );
+        c.advance(ctx, lh, f);
         ghost[lh] = c.kin[lh];
     }
 }
@@ -373,17 +381,8 @@ pub(super) fn sweep_chunk<const CUT: bool>(
         } else {
             disk_pairs::<false>(ctx, layout, adj, next_ghost, c, forces, li);
         }
-        let b = &c.body[li];
-        let f = std::mem::replace(&mut c.acc[li], b.start_sum(ctx.g));
-        advance(
-            ctx,
-            &mut c.kin[li],
-            b,
-            &mut c.walls[li],
-            &mut c.touching[li],
-            &mut c.on_footing[li],
-            f,
-        );
+        let f = std::mem::replace(&mut c.acc[li], c.body[li].start_sum(ctx.g));
+        c.advance(ctx, li, f);
     }
 }
 
