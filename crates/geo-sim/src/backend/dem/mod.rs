@@ -131,6 +131,10 @@ pub struct DemBackend {
     steps: u64,
     seed: u64,
     footing: Option<DemFooting>,
+    /// The most chunks run as a region (`region`): the cores. Its barriers wait on every
+    /// thread each step, so more threads than cores would stall; a pool of more threads
+    /// forks each step instead.
+    region_threads: usize,
 }
 
 /// The kinematic footing and its contacts (one state per disk, like a wall).
@@ -265,6 +269,7 @@ impl DemBackend {
             steps: 0,
             seed,
             footing: None,
+            region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
         b.rebuild();
         Ok(b)
@@ -379,7 +384,8 @@ impl DemBackend {
     fn some_steps(&mut self, left: u64) -> u64 {
         self.maybe_rebuild();
         self.on_footing.resize(self.kin.len(), 0.0);
-        let k = if left >= REGION_MIN_STEPS && self.chunks_now() > 1 {
+        let chunks = self.chunks_now();
+        let k = if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
             let (k, due) = self.region(left);
             if due {
                 self.rebuild_due.store(true, Ordering::Relaxed);
@@ -945,13 +951,15 @@ mod tests {
             "domain.wall_friction_angle=0.3",
         ]);
         let cloud = pour_cloud(&cfg, 3).unwrap();
-        let run = |threads: usize| {
+        // `region`: whether runs of steps go by regions (on any machine) or fork per step.
+        let run = |threads: usize, region: bool| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap()
                 .install(|| {
                     let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
+                    b.region_threads = if region { usize::MAX } else { 1 };
                     b.step(4000);
                     // Onto the landed disks under it.
                     let top = b
@@ -977,7 +985,7 @@ mod tests {
                     (b.snapshot(), b.footing().map(|f| f.load), b.builds, cut)
                 })
         };
-        let (a, a_load, a_builds, a_cut) = run(1);
+        let (a, a_load, a_builds, a_cut) = run(1, true);
         assert_eq!(a_cut, (1, 0), "one thread, one chunk");
         assert!(!a.contacts.is_empty(), "the cloud has landed");
         assert!(a_builds > 3, "the list was rebuilt: {a_builds}");
@@ -987,14 +995,14 @@ mod tests {
                 .any(|c| c.j == Partner::Boundary(Boundary::Footing)),
             "the footing touches the pile"
         );
-        for threads in [2, 3] {
-            let (c, c_load, _, (chunks, heads)) = run(threads);
+        for (threads, region) in [(2, true), (3, true), (2, false)] {
+            let (c, c_load, _, (chunks, heads)) = run(threads, region);
             // The cut path ran: a chunk per thread, heads finished after them.
             assert_eq!(chunks, threads);
             assert!(heads > 0 && heads < 600 / 3, "{heads} heads");
-            assert_eq!(a.disks, c.disks, "{threads} threads");
-            assert_eq!(a.contacts, c.contacts, "{threads} threads");
-            assert_eq!(a_load, c_load, "{threads} threads");
+            assert_eq!(a.disks, c.disks, "{threads} threads, region {region}");
+            assert_eq!(a.contacts, c.contacts, "{threads} threads, region {region}");
+            assert_eq!(a_load, c_load, "{threads} threads, region {region}");
         }
     }
 }

@@ -25,7 +25,10 @@
 //! The threads are the process's own (`std::thread::scope`), not the pool's: a region's
 //! threads must all run at once, which a pool whose other workers are busy (an ensemble)
 //! does not promise, and a barrier would then wait for a task queued behind itself. The
-//! spawn (~20-50 us) is paid once per list build (every 200-500 steps in a pour).
+//! spawn (~20-50 us) is paid once per list build (every 200-500 steps in a pour). A pool of
+//! more threads than cores forks per step instead (`DemBackend::region_threads`): a barrier
+//! waits for the slowest thread every step, and with more threads than cores some thread
+//! is always off its core.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
