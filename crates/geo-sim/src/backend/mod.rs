@@ -38,11 +38,33 @@ pub trait Backend: Send {
     fn set_footing_velocity(&mut self, vz: f64);
     /// The footing as the last step left it; None before `add_footing`.
     fn footing(&self) -> Option<FootingReading>;
+    /// Steps up to `n` times under a load servo: after each step `servo` reads the footing
+    /// and the simulated time (s) and returns the footing's velocity for the next step
+    /// (m/s), or None to stop there. Returns the steps taken. The default steps one at a
+    /// time; the DEM runs them in one parallel region (a fork of its pool per step left a
+    /// core idle on a VM, `dem::region`).
+    fn step_servo(&mut self, n: u64, servo: &mut ServoFn) -> u64 {
+        for k in 1..=n {
+            self.step(1);
+            let Some(r) = self.footing() else {
+                return k;
+            };
+            match servo(&r, self.sim_time()) {
+                Some(v) => self.set_footing_velocity(v),
+                None => return k,
+            }
+        }
+        n
+    }
     /// Runs the contact springs at `scale` x the scene's stiffness (the step follows), for
     /// a soft deposition (`pour.deposition_stiffness`). Only the DEM has springs to scale;
     /// the config refuses the option for the others, so this default is never reached.
     fn set_stiffness_scale(&mut self, _scale: f64) {}
 }
+
+/// A load servo as `Backend::step_servo` calls it: the footing after a step and the
+/// simulated time (s) in, the footing's next velocity (m/s) or a stop out.
+pub type ServoFn<'a> = dyn FnMut(&FootingReading, f64) -> Option<f64> + Send + 'a;
 
 /// What a load servo reads from the footing after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -15,6 +15,7 @@
 
 use geo_core::{Footing, LoadRecord, Snapshot};
 
+use crate::backend::FootingReading;
 use crate::config::{FootingConfig, SceneConfig};
 use crate::error::SimError;
 use crate::scene::pour::{PourOutcome, deposit};
@@ -81,7 +82,6 @@ pub fn footing(
     let target = ft.target_load();
     let dt = b.dt();
     let t0 = b.sim_time();
-    let first_step = b.steps();
     let check = ((cfg.settle.check_interval / dt).round() as u64).max(1);
     // A record is what a load cell filtered at 5 / check_interval reads: shorter means
     // carry the rattling of single grains (+-2 % on a 300-disk DEM packing at rest).
@@ -103,50 +103,63 @@ pub fn footing(
     // rattles with the grains under a dead load: 1e-3 m/s on rapier's soft contacts).
     let mut last_settlement = f64::NAN;
     b.set_footing_velocity(v);
+    let lost = || SimError::Footing("the backend lost the footing".into());
+    let mut k = 0u64;
     loop {
-        b.step(1);
-        let k = b.steps() - first_step;
-        let r = b
-            .footing()
-            .ok_or_else(|| SimError::Footing("the backend lost the footing".into()))?;
-        // Work done by the footing on the disks this step (it moved by v dt).
-        watch.allow(-r.load * v * dt);
-        load_sum += r.load;
-        load_n += 1;
-        let settlement = surface - r.geometry.bottom;
-        if settlement > ft.max_settlement() {
-            return Err(SimError::FootingPunched {
-                settlement,
-                limit: ft.max_settlement(),
-                load: r.load / target,
-                target,
-            });
+        // Up to the next check, the servo after every step (in one parallel region on the
+        // DEM); a punch-through or the floor stops it.
+        let (mut failed, mut last) = (None, None);
+        let to_check = check - k % check;
+        let mut each = |r: &FootingReading, time: f64| {
+            k += 1;
+            // Work done by the footing on the disks this step (it moved by v dt).
+            watch.allow(-r.load * v * dt);
+            load_sum += r.load;
+            load_n += 1;
+            let settlement = surface - r.geometry.bottom;
+            if settlement > ft.max_settlement() {
+                failed = Some(SimError::FootingPunched {
+                    settlement,
+                    limit: ft.max_settlement(),
+                    load: r.load / target,
+                    target,
+                });
+                return None;
+            }
+            if r.geometry.bottom < floor_limit {
+                failed = Some(SimError::FootingOnFloor {
+                    bottom: r.geometry.bottom,
+                    load: r.load / target,
+                    target,
+                });
+                return None;
+            }
+            v = servo.step(r.load, r.contacts, dt);
+            if k.is_multiple_of(record) {
+                mean = load_sum / f64::from(load_n);
+                (load_sum, load_n) = (0.0, 0);
+                peak = peak.max(mean);
+                records_ok &= (mean / target - 1.0).abs() < ft.load_tolerance;
+                history.push(LoadRecord {
+                    time: time - t0,
+                    bottom: r.geometry.bottom,
+                    settlement,
+                    load: mean,
+                    velocity: v,
+                    contacts: r.contacts as u32,
+                });
+            }
+            last = Some((*r, settlement));
+            Some(v)
+        };
+        b.step_servo(to_check, &mut each);
+        if let Some(e) = failed {
+            return Err(e);
         }
-        if r.geometry.bottom < floor_limit {
-            return Err(SimError::FootingOnFloor {
-                bottom: r.geometry.bottom,
-                load: r.load / target,
-                target,
-            });
-        }
-        v = servo.step(r.load, r.contacts, dt);
-        b.set_footing_velocity(v);
-        if k % record == 0 {
-            mean = load_sum / f64::from(load_n);
-            (load_sum, load_n) = (0.0, 0);
-            peak = peak.max(mean);
-            records_ok &= (mean / target - 1.0).abs() < ft.load_tolerance;
-            history.push(LoadRecord {
-                time: b.sim_time() - t0,
-                bottom: r.geometry.bottom,
-                settlement,
-                load: mean,
-                velocity: v,
-                contacts: r.contacts as u32,
-            });
-        }
-        if k % check != 0 {
-            continue;
+        let (r, settlement) = last.ok_or_else(lost)?;
+        if !k.is_multiple_of(check) {
+            // Stopped between checks without a failure: the footing went missing.
+            return Err(lost());
         }
         let snap = watched_snapshot(b.as_ref(), &watch)?;
         let bal = Balance::of(&snap, cfg);
