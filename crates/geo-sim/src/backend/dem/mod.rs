@@ -29,7 +29,7 @@ use self::law::{Law, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use self::sweep::Layout;
 use super::rapier::tuning::THICKNESS;
-use super::{Backend, FootingReading};
+use super::{Backend, FootingReading, ServoFn};
 use crate::config::{Preset, Rotations, SceneConfig};
 use crate::error::{ConfigError, SimError};
 use crate::generate::DiskInit;
@@ -379,37 +379,69 @@ impl DemBackend {
         self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
     }
 
-    /// Runs 1 to `left` steps: one sweep, or on several chunks and enough steps left a
-    /// region up to the next list build. Returns the steps run.
-    fn some_steps(&mut self, left: u64) -> u64 {
+    /// Runs 1 to `left` steps, with `servo` after each (`Backend::step_servo`): one sweep,
+    /// or on several chunks and enough steps left a region up to the next list build.
+    /// Returns the steps run and whether the servo stopped them.
+    fn some_steps(&mut self, left: u64, servo: Option<&mut ServoFn>) -> (u64, bool) {
         self.maybe_rebuild();
         self.on_footing.resize(self.kin.len(), 0.0);
         let chunks = self.chunks_now();
-        let k = if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
-            let (k, due) = self.region(left);
-            if due {
+        if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
+            let ran = self.region(left, servo);
+            if ran.due {
                 self.rebuild_due.store(true, Ordering::Relaxed);
             }
-            k
-        } else {
-            self.sweep();
-            1
+            if let (Some(f), Some((geometry, vz))) = (self.footing.as_mut(), ran.footing) {
+                // The region's threads advanced their copies as `after_step` does.
+                (f.geometry, f.vz) = (geometry, vz);
+            }
+            for _ in 0..ran.steps {
+                self.after_step(false);
+            }
+            return (ran.steps, ran.stopped);
+        }
+        self.sweep();
+        self.after_step(true);
+        let Some(servo) = servo else {
+            return (1, false);
         };
+        let next = self.footing().and_then(|r| servo(&r, self.time));
+        match (next, self.footing.as_mut()) {
+            (Some(v), Some(f)) => {
+                f.vz = v;
+                (1, false)
+            }
+            _ => (1, true),
+        }
+    }
+
+    /// A step's bookkeeping: the footing's reading and (`move_footing`: not done by a
+    /// region) its position, the step count and the time.
+    fn after_step(&mut self, move_footing: bool) {
         if let Some(f) = self.footing.as_mut() {
-            // Summed in disk order: deterministic. The soil pushes the footing up.
-            f.load = -self.on_footing.iter().sum::<f64>();
-            f.contacts = self.touching.iter().filter(|t| *t & 1 << 3 != 0).count();
-            // One addition per step, as the region's threads add it to their copies.
-            for _ in 0..k {
+            f.load = footing_load(self.on_footing.iter().copied());
+            f.contacts = self
+                .touching
+                .iter()
+                .filter(|&&t| t & FOOTING_BIT != 0)
+                .count();
+            if move_footing {
                 f.geometry.bottom += f.vz * self.dt;
             }
         }
-        self.steps += k;
-        for _ in 0..k {
-            self.time += self.dt;
-        }
-        k
+        self.steps += 1;
+        self.time += self.dt;
     }
+}
+
+/// The bit of `DemBackend::touching` for a live footing contact (`BOUNDARIES[3]`).
+const FOOTING_BIT: u8 = 1 << 3;
+
+/// The soil's reaction on the footing, N/m (up positive), from the footing's z forces on
+/// the disks in slot order: a fixed order, so the same bits on any number of threads.
+/// Zeros (disks off the footing) are skipped: the region's threads pass only the rest.
+fn footing_load(on_disks: impl Iterator<Item = f64>) -> f64 {
+    -on_disks.filter(|&f| f != 0.0).fold(0.0, |sum, f| sum + f)
 }
 
 /// What advancing a disk needs besides the disk: the step's constants.
@@ -669,9 +701,29 @@ impl Backend for DemBackend {
         rayon::scope(|_| {
             let mut left = n;
             while left > 0 {
-                left -= self.some_steps(left);
+                left -= self.some_steps(left, None).0;
             }
         });
+    }
+
+    fn step_servo(&mut self, n: u64, servo: &mut ServoFn) -> u64 {
+        if self.footing.is_none() {
+            // What the default does: a step, then no footing to read.
+            self.step(1);
+            return 1;
+        }
+        // As `step`, with the servo's steps in the regions too.
+        rayon::scope(|_| {
+            let mut done = 0;
+            while done < n {
+                let (k, stopped) = self.some_steps(n - done, Some(&mut *servo));
+                done += k;
+                if stopped {
+                    break;
+                }
+            }
+            done
+        })
     }
 
     fn steps(&self) -> u64 {
@@ -808,7 +860,7 @@ impl Backend for DemBackend {
         self.rotations |= mu > 0.0;
         for (w, t) in self.walls.iter_mut().zip(&mut self.touching) {
             w[3] = WallState::default();
-            *t &= !(1 << 3);
+            *t &= !FOOTING_BIT;
         }
         self.footing = Some(DemFooting {
             geometry: footing,
@@ -942,7 +994,7 @@ mod tests {
 
     /// Forces are summed in a fixed order: one chunk and two or three (`sweep`), stepped one
     /// at a time or in regions (`region`), give the same bits, through list builds,
-    /// frictional walls and a footing pushed into the pile.
+    /// frictional walls, a footing pushed into the pile and a servo reading every step.
     #[test]
     fn results_do_not_depend_on_the_thread_count() {
         let cfg = scene(&[
@@ -981,8 +1033,21 @@ mod tests {
                         b.step(1);
                     }
                     b.step(1450);
+                    // Under a servo that reacts to every step's reading, stopped by it.
+                    let l0 = b.footing().map_or(0.0, |f| f.load);
+                    let mut seen = Vec::new();
+                    let ran = b.step_servo(1500, &mut |r, t| {
+                        seen.push((r.load, r.contacts, r.geometry.bottom, t));
+                        (seen.len() < 1200).then_some(if r.load > l0 { 0.02 } else { -0.1 })
+                    });
+                    assert_eq!((ran, seen.len()), (1200, 1200), "the servo stopped it");
                     let cut = (b.layout.chunks(), b.layout.heads().len());
-                    (b.snapshot(), b.footing().map(|f| f.load), b.builds, cut)
+                    (
+                        b.snapshot(),
+                        (b.footing().map(|f| f.load), seen),
+                        b.builds,
+                        cut,
+                    )
                 })
         };
         let (a, a_load, a_builds, a_cut) = run(1, true);

@@ -30,12 +30,17 @@
 //! waits for the slowest thread every step, and with more threads than cores some thread
 //! is always off its core.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Condvar, Mutex, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{
+    Condvar, Mutex, MutexGuard, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard,
+};
 use std::time::{Duration, Instant};
 
+use geo_core::Footing;
+
 use super::sweep::{Chunk, Parts, finish_heads, sweep_chunk};
-use super::{DemBackend, Kin, PairForce, StepCtx};
+use super::{DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
+use crate::backend::{FootingReading, ServoFn};
 
 /// How long a barrier wait spins (yielding the core every few microseconds, so that a
 /// thread of the region waiting for it on an oversubscribed machine gets to run) before it
@@ -156,11 +161,34 @@ fn write<'a, T>(l: &'a RwLock<T>) -> RwLockWriteGuard<'a, T> {
     l.write().unwrap_or_else(PoisonError::into_inner)
 }
 
+fn lock<T>(l: &Mutex<T>) -> MutexGuard<'_, T> {
+    l.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// What a region ran: its steps, whether a list build is due after them, whether the
+/// servo stopped it, and the footing (geometry, velocity) as the last step left it.
+pub(super) struct Ran {
+    pub(super) steps: u64,
+    pub(super) due: bool,
+    pub(super) stopped: bool,
+    pub(super) footing: Option<(Footing, f64)>,
+}
+
+/// A chunk's footing reaction terms after a step, in slot order (its nonzero `on_footing`
+/// values), and its disks touching the footing: what the servo's thread sums.
+#[derive(Default)]
+struct OnFooting {
+    values: Vec<f64>,
+    touching: usize,
+}
+
 impl DemBackend {
     /// Runs 1 to `n` steps in one region of one thread per chunk (the layout must have two
-    /// or more), ending after the first step that flags a list build. Returns the steps
-    /// run and whether a build is due; the caller does the per-step bookkeeping.
-    pub(super) fn region(&mut self, n: u64) -> (u64, bool) {
+    /// or more), ending after the first step that flags a list build or after which
+    /// `servo` (called on this thread after every step, as `Backend::step_servo` does)
+    /// returns None.
+    pub(super) fn region(&mut self, n: u64, servo: Option<&mut ServoFn>) -> Ran {
+        let time0 = self.time;
         let (parts, layout, adj, ctx) = self.parts();
         let Parts {
             chunks,
@@ -174,15 +202,20 @@ impl DemBackend {
         let ghosts: Vec<RwLock<&mut [Kin]>> = ghost.into_iter().map(RwLock::new).collect();
         let dues: Vec<AtomicBool> = (0..threads).map(|_| AtomicBool::new(false)).collect();
         let barrier = SpinBarrier::new(threads);
-        let run = |t: usize, mut c: Chunk| -> (u64, bool) {
+        let servo = servo.filter(|_| ctx.footing.is_some()).map(Mutex::new);
+        let on_footing: Vec<Mutex<OnFooting>> = (0..threads).map(|_| Mutex::default()).collect();
+        // The servo's next footing velocity (f64 bits), set between the step's second and
+        // third barriers.
+        let next_vz = AtomicU64::new(0);
+        let run = |t: usize, mut c: Chunk| -> Ran {
             let _poison = PoisonOnPanic(&barrier);
-            // Each thread's own build flag and its own copy of the footing's position.
+            // Each thread's own build flag and its own copy of the footing.
             let mut ctx = StepCtx {
                 due: &dues[t],
                 ..ctx.clone()
             };
             let heads = layout.heads_of(t);
-            let mut k = 0;
+            let (mut k, mut time) = (0, time0);
             loop {
                 {
                     let mut own = write(&forces[t]);
@@ -197,12 +230,52 @@ impl DemBackend {
                     finish_heads(&ctx, adj, heads, &mut c, (&before, &own), &mut g);
                 }
                 k += 1;
+                time += ctx.dt;
                 if let Some((f, _, vz)) = ctx.footing.as_mut() {
                     f.bottom += *vz * ctx.dt;
                 }
+                if servo.is_some() {
+                    let mut mine = lock(&on_footing[t]);
+                    mine.values.clear();
+                    mine.values
+                        .extend(c.on_footing.iter().copied().filter(|&f| f != 0.0));
+                    mine.touching = c.touching.iter().filter(|&&b| b & FOOTING_BIT != 0).count();
+                }
                 let due = barrier.wait(dues[t].swap(false, Ordering::Relaxed));
-                if due || k == n {
-                    return (k, due);
+                let mut stopped = false;
+                if let Some(servo) = &servo {
+                    if t == 0 {
+                        // Every chunk's terms, in slot order: the one-sweep path's sum.
+                        let parts: Vec<_> = on_footing.iter().map(lock).collect();
+                        let load =
+                            footing_load(parts.iter().flat_map(|p| p.values.iter().copied()));
+                        let contacts = parts.iter().map(|p| p.touching).sum();
+                        drop(parts);
+                        // (The servo is only kept with a footing: never None here.)
+                        let next = ctx.footing.and_then(|(geometry, _, _)| {
+                            let r = FootingReading {
+                                geometry,
+                                load,
+                                contacts,
+                            };
+                            (lock(servo))(&r, time)
+                        });
+                        next_vz.store(next.unwrap_or(f64::NAN).to_bits(), Ordering::Relaxed);
+                        stopped = barrier.wait(next.is_none());
+                    } else {
+                        stopped = barrier.wait(false);
+                    }
+                    if !stopped && let Some((_, _, vz)) = ctx.footing.as_mut() {
+                        *vz = f64::from_bits(next_vz.load(Ordering::Relaxed));
+                    }
+                }
+                if due || stopped || k == n {
+                    return Ran {
+                        steps: k,
+                        due,
+                        stopped,
+                        footing: ctx.footing.map(|(f, _, vz)| (f, vz)),
+                    };
                 }
             }
         };
@@ -220,7 +293,12 @@ impl DemBackend {
                     std::panic::resume_unwind(e);
                 }
             }
-            mine.unwrap_or((0, false))
+            mine.unwrap_or(Ran {
+                steps: 0,
+                due: false,
+                stopped: false,
+                footing: None,
+            })
         })
     }
 }
