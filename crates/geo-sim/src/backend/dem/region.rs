@@ -38,7 +38,7 @@ use std::time::{Duration, Instant};
 
 use geo_core::Footing;
 
-use super::sweep::{Chunk, Parts, finish_heads, sweep_chunk};
+use super::sweep::{Chunk, Parts, Reads, finish_heads, sweep_chunk};
 use super::{DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
 use crate::backend::{FootingReading, ServoFn};
 
@@ -221,7 +221,13 @@ impl DemBackend {
                     let mut own = write(&forces[t]);
                     let next = ghosts.get(t + 1).map(read);
                     let next_ghost: &[Kin] = next.as_ref().map_or(&[], |g| &g[..]);
-                    sweep_chunk::<true>(&ctx, layout, adj, next_ghost, &mut c, &mut own);
+                    let r = Reads {
+                        ctx: &ctx,
+                        layout,
+                        adj,
+                        next_ghost,
+                    };
+                    sweep_chunk::<true>(&r, &mut c, &mut own);
                 }
                 barrier.wait(false);
                 if t > 0 {

@@ -291,14 +291,13 @@ impl DemBackend {
     pub(super) fn sweep(&mut self) {
         let (mut parts, layout, adj, ctx) = self.parts();
         if parts.chunks.len() == 1 {
-            sweep_chunk::<false>(
-                &ctx,
+            let r = Reads {
+                ctx: &ctx,
                 layout,
                 adj,
-                &[],
-                &mut parts.chunks[0],
-                parts.pair_force[0],
-            );
+                next_ghost: &[],
+            };
+            sweep_chunk::<false>(&r, &mut parts.chunks[0], parts.pair_force[0]);
             return;
         }
         let Parts {
@@ -311,7 +310,15 @@ impl DemBackend {
             .par_iter_mut()
             .zip(pair_force.par_iter_mut())
             .zip(ghost_of_next.collect::<Vec<_>>())
-            .for_each(|((c, pf), g)| sweep_chunk::<true>(&ctx, layout, adj, g, c, pf));
+            .for_each(|((c, pf), next_ghost)| {
+                let r = Reads {
+                    ctx: &ctx,
+                    layout,
+                    adj,
+                    next_ghost,
+                };
+                sweep_chunk::<true>(&r, c, pf)
+            });
         for t in 1..chunks.len() {
             let (before, own) = pair_force.split_at_mut(t);
             let pf = (&*before[t - 1], &*own[0]);
@@ -363,41 +370,42 @@ pub(super) fn finish_heads(
 /// `CUT` false: the only chunk, without heads. With `CUT`, only the disks on an edge
 /// (`Layout::edge`) take the path that tests heads and the chunk's end per pair: those
 /// tests on every pair had cost a thread 10-20 % over the one-chunk sweep.
-pub(super) fn sweep_chunk<const CUT: bool>(
-    ctx: &StepCtx,
-    layout: &Layout,
-    adj: &Adjacency,
-    next_ghost: &[Kin],
-    c: &mut Chunk,
-    forces: &mut [PairForce],
-) {
+pub(super) fn sweep_chunk<const CUT: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce]) {
     for li in 0..c.kin.len() {
         let i = li + c.start;
-        if CUT && layout.edge[i] {
-            disk_pairs::<true>(ctx, layout, adj, next_ghost, c, forces, li);
-            if layout.head[i] {
+        if CUT && r.layout.edge[i] {
+            disk_pairs::<true>(r, c, forces, li);
+            if r.layout.head[i] {
                 continue;
             }
         } else {
-            disk_pairs::<false>(ctx, layout, adj, next_ghost, c, forces, li);
+            disk_pairs::<false>(r, c, forces, li);
         }
-        let f = std::mem::replace(&mut c.acc[li], c.body[li].start_sum(ctx.g));
-        c.advance(ctx, li, f);
+        let f = std::mem::replace(&mut c.acc[li], c.body[li].start_sum(r.ctx.g));
+        c.advance(r.ctx, li, f);
     }
+}
+
+/// What a chunk's sweep reads besides the chunk: the step's constants, the cut, the
+/// list's index and the ghosts of the next chunk's heads (empty for the last chunk).
+#[derive(Clone, Copy)]
+pub(super) struct Reads<'a> {
+    pub(super) ctx: &'a StepCtx<'a>,
+    pub(super) layout: &'a Layout,
+    pub(super) adj: &'a Adjacency,
+    pub(super) next_ghost: &'a [Kin],
 }
 
 /// Disk `li`'s own pairs into the sums. `EDGE`: it or a partner may be a head, and a
 /// partner may lie in the next chunk (read through its ghost).
 #[inline(always)]
-fn disk_pairs<const EDGE: bool>(
-    ctx: &StepCtx,
-    layout: &Layout,
-    adj: &Adjacency,
-    next_ghost: &[Kin],
-    c: &mut Chunk,
-    forces: &mut [PairForce],
-    li: usize,
-) {
+fn disk_pairs<const EDGE: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce], li: usize) {
+    let Reads {
+        ctx,
+        layout,
+        adj,
+        next_ghost,
+    } = *r;
     let (law, dt) = (ctx.law, ctx.dt);
     let end = c.start + c.kin.len();
     let i = li + c.start;
