@@ -4,16 +4,20 @@
 //! **Why.** A Case 1 step on two threads takes ~120 us; the pool's fork and join (waking the
 //! idle worker, stealing its chunk, the caller's wait) took about a third of it: two
 //! one-thread processes side by side stepped 6e7 particle-steps/s together where one
-//! two-thread process stepped 4.2e7 (session 5, `bench_dem`). A barrier that spins meets
-//! the other thread within a microsecond; past 50 us of spinning it sleeps, so that an
-//! oversubscribed machine (tests beside each other) is not spun to a standstill.
+//! two-thread process stepped 4.2e7 (session 5, `bench_dem`), and on this VM a sleeping
+//! worker's virtual core halts and wakes slowly (`SPIN_FOR`). A barrier that spins meets
+//! the other thread within a microsecond; it yields the core as it spins and sleeps after
+//! 2 ms, so that an oversubscribed machine (tests beside each other) still progresses.
 //!
 //! **A step in the region**, chunk t's thread: (1) sweep chunk t (`sweep_chunk`, the same
 //! code as the one-step path); barrier; (2) finish chunk t's heads (`finish_heads`: their
 //! sums read the pair buffers of chunks t - 1 and t, and their new state goes to chunk t's
 //! ghost copy, which chunk t - 1 reads in the next sweep); barrier, which also tells every
-//! thread whether any disk flagged a list build. The region ends after that step or after
-//! `n` steps; the caller rebuilds and opens the next one. The two shared buffers (pair
+//! thread whether any disk flagged a list build. Under a load servo (Case 2,
+//! `Backend::step_servo`) each chunk also leaves its footing terms for the first thread,
+//! which sums them in slot order, calls the servo and passes its velocity on through a
+//! third barrier. The region ends after a step that flags a build or that the servo stops,
+//! or after `n` steps; the caller rebuilds and opens the next one. The two shared buffers (pair
 //! forces and ghosts) sit behind one lock per chunk, which the barriers leave uncontended
 //! (a lock is taken and released inside a phase, never held across a barrier), so the
 //! sharing is checked by the compiler and costs four uncontended lock pairs per step.
@@ -287,6 +291,9 @@ impl DemBackend {
         };
         let run = &run;
         std::thread::scope(|s| {
+            // A spawn that fails (panics) must not leave the threads spawned before it
+            // waiting for this one.
+            let _poison = PoisonOnPanic(&barrier);
             let mut chunks = chunks.into_iter();
             let first = chunks.next();
             let others: Vec<_> = chunks
