@@ -49,8 +49,8 @@ use crate::backend::{FootingReading, ServoFn};
 /// How long a barrier wait spins (yielding the core every few microseconds, so that a
 /// thread of the region waiting for it on an oversubscribed machine gets to run) before it
 /// sleeps. Long: a virtual core that sleeps halts, and on a busy host waking it again
-/// took far longer than the step (2 threads at 50 us: one core idle two thirds of the
-/// time, no faster than 1 thread; `/proc/stat`, session 6).
+/// took far longer than the step (sleeping after 50 us: one core idle for 5.4 s of an 8 s
+/// `bench_dem` run, 2 threads barely faster than 1; `/proc/stat`, session 6).
 const SPIN_FOR: Duration = Duration::from_millis(2);
 
 /// A reusable barrier for a region's threads that spins, then sleeps on a condition
