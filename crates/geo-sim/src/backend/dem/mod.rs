@@ -392,16 +392,21 @@ impl DemBackend {
                 self.rebuild_due.store(true, Ordering::Relaxed);
             }
             if let (Some(f), Some((geometry, vz))) = (self.footing.as_mut(), ran.footing) {
-                // The region's threads advanced their copies as `after_step` does.
+                // The region's threads advanced their copies as a single step does.
                 (f.geometry, f.vz) = (geometry, vz);
             }
+            self.read_footing();
             for _ in 0..ran.steps {
-                self.after_step(false);
+                self.count_step();
             }
             return (ran.steps, ran.stopped);
         }
         self.sweep();
-        self.after_step(true);
+        if let Some(f) = self.footing.as_mut() {
+            f.geometry.bottom += f.vz * self.dt;
+        }
+        self.read_footing();
+        self.count_step();
         let Some(servo) = servo else {
             return (1, false);
         };
@@ -415,9 +420,8 @@ impl DemBackend {
         }
     }
 
-    /// A step's bookkeeping: the footing's reading and (`move_footing`: not done by a
-    /// region) its position, the step count and the time.
-    fn after_step(&mut self, move_footing: bool) {
+    /// The footing's reaction and contacts as the last step left them.
+    fn read_footing(&mut self) {
         if let Some(f) = self.footing.as_mut() {
             f.load = footing_load(self.on_footing.iter().copied());
             f.contacts = self
@@ -425,10 +429,11 @@ impl DemBackend {
                 .iter()
                 .filter(|&&t| t & FOOTING_BIT != 0)
                 .count();
-            if move_footing {
-                f.geometry.bottom += f.vz * self.dt;
-            }
         }
+    }
+
+    /// One step more: the count and the time (by one addition per step, whatever ran it).
+    fn count_step(&mut self) {
         self.steps += 1;
         self.time += self.dt;
     }
