@@ -224,6 +224,7 @@ pub fn run_experiment(
         mean_overlap_over_d: packing.mean_overlap_over_d,
         max_overlap_over_d: packing.max_overlap_over_d,
         coordination: packing.coordination,
+        rattler_fraction: packing.rattler_fraction,
         dt: setting(&outcome, "dt"),
         kn_used: setting(&outcome, "kn_used"),
         kn_physical: setting(&outcome, "kn_physical"),

@@ -34,12 +34,27 @@ fn column(df: &DataFrame, name: &str) -> Result<Vec<f64>, ReportError> {
     Ok(geo_io::column_f64(df, name, Path::new("table"))?)
 }
 
+/// What the samples of an ensemble are grouped by: in Case 1 the rows of a point set pool
+/// their points (the field is horizontally homogeneous), under a footing every point is its
+/// own group.
+pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
+    if !footing && samples.column("row").is_ok() {
+        "row"
+    } else {
+        "point"
+    }
+}
+
 /// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
-/// per control point, points in name order.
-pub fn by_point(samples: &DataFrame, comp: &str) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
+/// per value of column `key` (`point` or `row`), in name order.
+pub fn by_point(
+    samples: &DataFrame,
+    key: &str,
+    comp: &str,
+) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
     let points: Vec<String> = samples
-        .column("point")
-        .map_err(|_| ReportError::Table("samples has no column \"point\"".into()))?
+        .column(key)
+        .map_err(|_| ReportError::Table(format!("samples has no column {key:?}")))?
         .str()
         .map_err(|e| ReportError::Table(e.to_string()))?
         .iter()
@@ -242,11 +257,15 @@ pub fn correlation_figure(
 
 /// Every figure of every control point in `samples` (the concatenated `samples.parquet`),
 /// written into `out`; returns the files written.
-pub fn report_figures(samples: &DataFrame, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
+pub fn report_figures(
+    samples: &DataFrame,
+    key: &str,
+    out: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
-    for ((name, xx), (_, zz)) in by_point(samples, "sxx")?
+    for ((name, xx), (_, zz)) in by_point(samples, key, "sxx")?
         .into_iter()
-        .zip(by_point(samples, "szz")?)
+        .zip(by_point(samples, key, "szz")?)
     {
         files.extend(stress_figures(&name, "szz", &zz, out)?);
         files.extend(stress_figures(&name, "sxx", &xx, out)?);

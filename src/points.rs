@@ -16,6 +16,7 @@ use geo_stats::theory::{Stress2, gravity, offset_for_ratio, strip_load, unit_wei
 use geo_stress::{ControlPointSpec, ExtensiveStress, Tessellation, mean_in_rect};
 use polars::prelude::{Column, DataFrame, NamedFrom, Series};
 
+/// Every point of the scene: its single points, then each row set's points row by row.
 pub fn resolve_control_points(cfg: &SceneConfig) -> Result<Vec<ControlPointSpec>, ConfigError> {
     let half = 0.5 * cfg.domain.width;
     cfg.control_points
@@ -69,13 +70,22 @@ pub fn resolve_control_points(cfg: &SceneConfig) -> Result<Vec<ControlPointSpec>
                     });
                 }
             };
-            Ok(ControlPointSpec {
-                name: c.name.clone(),
-                x,
-                depth: c.depth,
-                area: c.area,
-            })
+            Ok(ControlPointSpec::single(&c.name, x, c.depth, c.area))
         })
+        .chain(cfg.control_rows.iter().flat_map(|r| {
+            r.points(cfg.domain.width, cfg.particles.diameter)
+                .into_iter()
+                .map(|p| {
+                    Ok(ControlPointSpec {
+                        name: p.name,
+                        set: p.set,
+                        row: p.row,
+                        x: p.x,
+                        depth: p.depth,
+                        area: p.area,
+                    })
+                })
+        }))
         .collect()
 }
 

@@ -36,6 +36,7 @@ pub fn packing_stats(summary: &DataFrame) -> Vec<Stat> {
         ("gamma", "N/m^3"),
         ("k0", "-"),
         ("coordination", "-"),
+        ("rattler_fraction", "-"),
         ("floor_reaction_over_weight", "-"),
         ("unbalanced_force_ratio", "-"),
         ("footing_load", "N/m"),
@@ -176,10 +177,13 @@ pub fn correlation_frame(rows: &[RowCorrelation]) -> Result<DataFrame, ReportErr
 
 /// Per point and normal component, the fraction of samples above twice the sample mean
 /// (the study's "how often twice the continuum value"; e^-2 = 0.135 for an exponential).
-pub fn exceed_twice(samples: &DataFrame) -> Result<Vec<(String, &'static str, f64)>, ReportError> {
+pub fn exceed_twice(
+    samples: &DataFrame,
+    key: &str,
+) -> Result<Vec<(String, &'static str, f64)>, ReportError> {
     let mut out = Vec::new();
     for comp in ["szz", "sxx"] {
-        for (name, x) in crate::figures::by_point(samples, comp)? {
+        for (name, x) in crate::figures::by_point(samples, key, comp)? {
             let (m, _, n) = mean_sd(&x);
             let above = x.iter().filter(|v| **v > 2.0 * m).count();
             out.push((name, comp, above as f64 / n.max(1) as f64));
@@ -202,15 +206,20 @@ pub fn markdown(
     let _ = writeln!(s, "## Extensive stress at the control points (J/m)\n");
     let _ = writeln!(
         s,
-        "| point | comp | n | expected mean [interval] | sample mean [95 % CI] | within | law | KS p | boot p |\n|---|---|---|---|---|---|---|---|---|"
+        "Samples of one experiment are not independent: the sample mean's interval is \
+         cluster-robust over experiments, n_eff is the effective sample size, and \
+         \"KS p (n_eff)\" is the KS p-value at n_eff (the others take samples as independent).\n\n\
+         | point | comp | experiments | samples | n_eff | expected mean [interval] | sample mean [95 % CI] | within | law | KS p | KS p (n_eff) | boot p |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.4e} [{:.4e}, {:.4e}] | {:.4e} [{:.4e}, {:.4e}] | {} | {} | {:.3} | {:.3} |",
+            "| {} | {} | {} | {} | {:.1} | {:.4e} [{:.4e}, {:.4e}] | {:.4e} [{:.4e}, {:.4e}] | {} | {} | {:.3} | {:.3} | {:.3} |",
             r.point,
             r.component,
+            r.experiments,
             r.n,
+            r.effective_size,
             r.expected_mean,
             r.expected_lo,
             r.expected_hi,
@@ -220,6 +229,7 @@ pub fn markdown(
             if r.within { "yes" } else { "no" },
             r.fit.family.name(),
             r.fit.ks_pvalue,
+            r.ks_pvalue_clustered,
             r.fit.ks_pvalue_bootstrap
         );
     }

@@ -271,7 +271,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     use mesogeo::report;
-    let mut figures = mesogeo::figures::report_figures(&samples, &out)
+    let key = mesogeo::figures::group_key(&samples, cfg.footing.is_some());
+    let mut figures = mesogeo::figures::report_figures(&samples, key, &out)
         .with_context(|| format!("figures of {}", a.dir.display()))?;
     let stats = report::packing_stats(&summary);
     // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
@@ -279,11 +280,14 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let has_stress = !mesogeo::geo_io::find_parts(&a.dir, "stress.parquet")?.is_empty();
     let corr = if cfg.footing.is_none() && has_stress {
         let stress = mesogeo::geo_io::read_parts(&a.dir, "stress.parquet")?;
-        let points: Vec<(String, f64)> = cfg
+        let mut points: Vec<(String, f64)> = cfg
             .control_points
             .iter()
             .map(|c| (c.name.clone(), c.depth))
             .collect();
+        for r in &cfg.control_rows {
+            points.extend(r.depths.iter().map(|z| (format!("{}@{z}", r.name), *z)));
+        }
         let d = cfg.particles.diameter;
         let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * cfg.domain.width);
         report::row_correlations(&stress, &points, d, cfg.domain.width, margin)?
@@ -293,7 +297,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     for c in &corr {
         figures.extend(mesogeo::figures::correlation_figure(c, &out)?);
     }
-    let twice = report::exceed_twice(&samples)?;
+    let twice = report::exceed_twice(&samples, key)?;
     let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figures);
     mesogeo::geo_io::write_parquet_atomic(
         &mut report::packing_frame(&stats)?,

@@ -109,6 +109,20 @@ pub fn samples_frame(experiment: u64, samples: &[Sample]) -> Result<DataFrame, I
                     .map(|s| s.point.as_str())
                     .collect::<Vec<&str>>(),
             ),
+            col(
+                "set",
+                samples
+                    .iter()
+                    .map(|s| s.set.as_str())
+                    .collect::<Vec<&str>>(),
+            ),
+            col(
+                "row",
+                samples
+                    .iter()
+                    .map(|s| s.row.as_str())
+                    .collect::<Vec<&str>>(),
+            ),
             col("x", f(|s| s.x)),
             col("depth", f(|s| s.depth)),
             col("z", f(|s| s.z)),
@@ -168,6 +182,8 @@ pub struct Summary {
     pub mean_overlap_over_d: f64,
     pub max_overlap_over_d: f64,
     pub coordination: f64,
+    /// Fraction of disks with fewer than two force-carrying contacts.
+    pub rattler_fraction: f64,
     /// Time step, s; contact stiffness realised and implied by E, N/m.
     pub dt: f64,
     pub kn_used: f64,
@@ -228,6 +244,7 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
             col("mean_overlap_over_d", f(|r| r.mean_overlap_over_d)),
             col("max_overlap_over_d", f(|r| r.max_overlap_over_d)),
             col("coordination", f(|r| r.coordination)),
+            col("rattler_fraction", f(|r| r.rattler_fraction)),
             col("dt", f(|r| r.dt)),
             col("kn_used", f(|r| r.kn_used)),
             col("kn_physical", f(|r| r.kn_physical)),

@@ -23,7 +23,8 @@
 use polars::prelude::*;
 
 use crate::StatsError;
-use crate::fit::{Family, FitOptions, FitReport, fit_report};
+use crate::cluster::Clustered;
+use crate::fit::{Family, FitOptions, FitReport, fit_report, kolmogorov_pvalue};
 
 /// Material and geometry the expected means need.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,6 +135,15 @@ pub struct Row {
     pub sample_lo: f64,
     pub sample_hi: f64,
     pub within: bool,
+    /// Experiments the samples come from, and the effective sample size (`cluster`): the
+    /// sample mean's interval is the cluster-robust one, so it is as wide as the
+    /// experiments make it, not the samples.
+    pub experiments: usize,
+    pub effective_size: f64,
+    /// KS p-value at the effective sample size (a first-order design-effect correction,
+    /// Rao and Scott, JASA 76, 1981): the fit's own `ks_pvalue` takes the samples as
+    /// independent, which pooled points of one packing are not.
+    pub ks_pvalue_clustered: f64,
     pub fit: FitReport,
     /// For shear components, the AIC of the other candidate (normal vs Laplace).
     pub aic_other: f64,
@@ -174,7 +184,26 @@ pub fn comparison_rows(
             (b, b_sd, l / f.width, l_sd / f.width)
         }
     };
-    let points = strings(samples, "point", "samples")?;
+    // Case 1 pools the points of a row (the field is horizontally homogeneous); under a
+    // footing every point has its own theory, so points stay apart.
+    let key = if p.footing.is_none() && samples.column("row").is_ok() {
+        "row"
+    } else {
+        "point"
+    };
+    let points = strings(samples, key, "samples")?;
+    let experiment: Vec<u64> = match samples.column("experiment") {
+        Ok(c) => c
+            .cast(&DataType::UInt64)
+            .map_err(|e| err(format!("samples.experiment: {e}")))?
+            .u64()
+            .map_err(|e| err(format!("samples.experiment: {e}")))?
+            .iter()
+            .map(|v| v.unwrap_or(u64::MAX))
+            .collect(),
+        // Without experiment labels every sample is its own experiment.
+        Err(_) => (0..points.len() as u64).collect(),
+    };
     let xs = f64s(samples, "x", "samples").unwrap_or_else(|_| vec![0.0; points.len()]);
     let depth = f64s(samples, "depth", "samples")?;
     let area = f64s(samples, "control_area", "samples")?;
@@ -253,6 +282,10 @@ pub fn comparison_rows(
             } else {
                 x.clone()
             };
+            let ex: Vec<u64> = idx.iter().map(|&k| experiment[k]).collect();
+            let clustered = Clustered::new(&x, &ex);
+            let mean_ci = clustered.mean_interval(p.fit.level);
+            let n_eff = clustered.effective_size();
             let mut fit = fit_report(family, &xf, p.fit)?;
             let mut aic_other = f64::NAN;
             if let Some(o) = other {
@@ -271,8 +304,15 @@ pub fn comparison_rows(
                 expected_lo: lo,
                 expected_hi: hi,
                 sample_mean: m,
-                sample_lo: fit.mean_ci.0,
-                sample_hi: fit.mean_ci.1,
+                sample_lo: mean_ci.lo,
+                sample_hi: mean_ci.hi,
+                experiments: clustered.experiments(),
+                effective_size: n_eff,
+                ks_pvalue_clustered: if n_eff.is_finite() {
+                    kolmogorov_pvalue(fit.ks_statistic, n_eff.round().max(1.0) as usize)
+                } else {
+                    f64::NAN
+                },
                 within: m >= lo && m <= hi,
                 fit,
                 aic_other,
@@ -312,6 +352,13 @@ pub fn comparison_frame(rows: &[Row]) -> Result<DataFrame, StatsError> {
         named(f(|r| r.sample_lo), "sample_ci_lo"),
         named(f(|r| r.sample_hi), "sample_ci_hi"),
         Column::from(Series::new(
+            "experiments".into(),
+            rows.iter()
+                .map(|r| r.experiments as u64)
+                .collect::<Vec<_>>(),
+        )),
+        named(f(|r| r.effective_size), "effective_size"),
+        Column::from(Series::new(
             "within".into(),
             rows.iter().map(|r| r.within).collect::<Vec<_>>(),
         )),
@@ -324,6 +371,7 @@ pub fn comparison_frame(rows: &[Row]) -> Result<DataFrame, StatsError> {
         named(f(|r| r.fit.ks_statistic), "ks_statistic"),
         named(f(|r| r.fit.ks_pvalue), "ks_pvalue"),
         named(f(|r| r.fit.ks_pvalue_bootstrap), "ks_pvalue_bootstrap"),
+        named(f(|r| r.ks_pvalue_clustered), "ks_pvalue_clustered"),
         named(f(|r| r.fit.ad_statistic), "ad_statistic"),
         named(f(|r| r.fit.chi2_pvalue), "chi2_pvalue"),
         named(f(|r| r.fit.aic), "aic"),

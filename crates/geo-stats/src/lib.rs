@@ -7,10 +7,13 @@
 //!   chi-square, log-likelihood and AIC.
 //! - [`reliability`]: exact tails of the total load of N grains (Gamma sums).
 //! - [`tables`]: polars tables for plots (PDF, log-binned histogram, Q-Q).
+//! - [`cluster`]: samples clustered by experiment: cluster-robust means, experiment-level
+//!   bootstrap and permutation tests, effective sample size.
 //! - [`compare`]: the Results-section table: expected against sample means, fits, tests.
 //!
 //! Fits work on plain slices so that they can be fed from polars columns or anything else.
 
+pub mod cluster;
 pub mod compare;
 pub mod correlation;
 pub mod fit;

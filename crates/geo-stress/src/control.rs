@@ -13,15 +13,35 @@ use crate::surface::Envelope;
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControlPointSpec {
     pub name: String,
+    /// The point set and the row within it (a single point: its own name for both), so
+    /// that the samples of one row can be pooled.
+    pub set: String,
+    pub row: String,
     pub x: f64,
     pub depth: f64,
     pub area: f64,
+}
+
+impl ControlPointSpec {
+    /// A point of its own: its set and row are its name.
+    pub fn single(name: &str, x: f64, depth: f64, area: f64) -> Self {
+        Self {
+            name: name.into(),
+            set: name.into(),
+            row: name.into(),
+            x,
+            depth,
+            area,
+        }
+    }
 }
 
 /// One sample of one control point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     pub point: String,
+    pub set: String,
+    pub row: String,
     pub x: f64,
     pub depth: f64,
     /// Height of the point above the floor, m.
@@ -84,6 +104,8 @@ pub fn sample(
             let s = stresses[m];
             Ok(Sample {
                 point: cp.name.clone(),
+                set: cp.set.clone(),
+                row: cp.row.clone(),
                 x: cp.x,
                 depth: cp.depth,
                 z,

@@ -24,6 +24,9 @@ pub struct PackingMeasures {
     pub max_overlap_over_d: f64,
     /// Mean number of force-carrying contacts per disk (walls included).
     pub coordination: f64,
+    /// Fraction of disks with fewer than two force-carrying contacts (walls included):
+    /// rattlers, which carry no more than their own weight and sit in a cage of neighbours.
+    pub rattler_fraction: f64,
 }
 
 /// Measures `s` under its surface `envelope` (`Envelope::of`, built once per snapshot and
@@ -57,6 +60,18 @@ pub fn measure_packing(s: &Snapshot, envelope: &Envelope, diameter: f64) -> Pack
             }
         })
         .sum();
+    let mut per_disk = vec![0u32; s.disks.len()];
+    for c in &loaded {
+        if let Some(k) = per_disk.get_mut(c.i as usize) {
+            *k += 1;
+        }
+        if let geo_core::Partner::Disk(j) = c.j
+            && let Some(k) = per_disk.get_mut(j as usize)
+        {
+            *k += 1;
+        }
+    }
+    let rattlers = per_disk.iter().filter(|&&k| k < 2).count();
     let weight = s.weight();
     PackingMeasures {
         height,
@@ -69,5 +84,6 @@ pub fn measure_packing(s: &Snapshot, envelope: &Envelope, diameter: f64) -> Pack
         mean_overlap_over_d: mean_ov / diameter,
         max_overlap_over_d: max_ov / diameter,
         coordination: ends as f64 / s.disks.len().max(1) as f64,
+        rattler_fraction: rattlers as f64 / s.disks.len().max(1) as f64,
     }
 }

@@ -179,11 +179,13 @@ fn control_point_lies_in_the_cell_it_reports() {
     for kind in [CellKind::Voronoi, CellKind::Radical] {
         let t = Tessellation::new(&s, kind, &env);
         let pts: Vec<ControlPointSpec> = (0..60)
-            .map(|k| ControlPointSpec {
-                name: format!("P{k}"),
-                x: -0.15 + 0.3 * (k as f64 + 0.37) / 60.0,
-                depth: 0.01 + 0.15 * ((k * 7) % 60) as f64 / 60.0,
-                area: 2.5e-5,
+            .map(|k| {
+                ControlPointSpec::single(
+                    &format!("P{k}"),
+                    -0.15 + 0.3 * (k as f64 + 0.37) / 60.0,
+                    0.01 + 0.15 * ((k * 7) % 60) as f64 / 60.0,
+                    2.5e-5,
+                )
             })
             .collect();
         let samples = sample(&pts, &t, &stresses, &env, &ids).unwrap();
@@ -201,12 +203,7 @@ fn control_point_lies_in_the_cell_it_reports() {
     }
     // A point deeper than the packing is refused, naming it.
     let t = Tessellation::new(&s, CellKind::Voronoi, &env);
-    let deep = ControlPointSpec {
-        name: "deep".into(),
-        x: 0.0,
-        depth: 10.0,
-        area: 2.5e-5,
-    };
+    let deep = ControlPointSpec::single("deep", 0.0, 10.0, 2.5e-5);
     let e = sample(&[deep], &t, &stresses, &env, &ids).unwrap_err();
     assert!(e.to_string().contains("deep"));
 }

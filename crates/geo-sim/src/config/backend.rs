@@ -1,0 +1,159 @@
+//! `[backend]`: which backend, and its numerical settings.
+
+use serde::{Deserialize, Serialize};
+
+use super::{check, check_half_open, check_u};
+use crate::error::ConfigError;
+
+/// Which backend, and its numerical settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BackendConfig {
+    #[serde(default)]
+    pub kind: BackendKind,
+    #[serde(default)]
+    pub preset: Preset,
+    /// Time step, s (overrides the preset).
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Solver iterations (rapier substeps) per step (overrides the preset).
+    #[serde(default)]
+    pub iterations: Option<u32>,
+    /// Fraction of rapier's stable contact frequency used when the physical stiffness is
+    /// beyond it (overrides the preset); see `backend::rapier::tuning`.
+    #[serde(default)]
+    pub stability_fraction: Option<f64>,
+    /// Damping ratio of rapier's contact regularisation (overrides the preset).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+    /// DEM: time step over the critical step 2 sqrt(m_eff,min / k_n) (overrides the preset).
+    #[serde(default)]
+    pub safety_factor: Option<f64>,
+    /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.05.
+    /// YADE's default is 0.2: measured on the 5000-disk Case 1 pour at E = 1e10 Pa, it slows
+    /// the fall and keeps the pile creeping for seconds (not at rest after 2 s simulated),
+    /// while 0.05 settles it at 0.64 s and 0 at 0.72 s; without any, a column two disks
+    /// wide does not come to rest in 8 s (`docs/dem_settle.md`).
+    #[serde(default)]
+    pub local_damping: Option<f64>,
+    /// DEM: tangential over normal stiffness k_t / k_n, default 0.25.
+    #[serde(default)]
+    pub tangential_ratio: Option<f64>,
+    /// DEM: tangential over normal dashpot c_t / c_n, default 0.5 (LAMMPS's and LIGGGHTS's
+    /// `gamma_t = gamma_n / 2`); 0 is YADE's Cundall-Strack law, without one.
+    #[serde(default)]
+    pub tangential_damping: Option<f64>,
+    /// DEM: Verlet skin in mean diameters, default 0.1.
+    #[serde(default)]
+    pub skin: Option<f64>,
+    /// `auto` (default): disk rotations are integrated only when some friction can spin
+    /// the disks; `always`: integrated in every scene (what the bench measures the
+    /// saving against).
+    #[serde(default)]
+    pub rotations: Rotations,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotations {
+    #[default]
+    Auto,
+    Always,
+}
+
+impl Default for BackendConfig {
+    fn default() -> Self {
+        Self {
+            kind: BackendKind::Rapier,
+            preset: Preset::Fast,
+            dt: None,
+            iterations: None,
+            stability_fraction: None,
+            damping_ratio: None,
+            safety_factor: None,
+            local_damping: None,
+            tangential_ratio: None,
+            tangential_damping: None,
+            skin: None,
+            rotations: Rotations::Auto,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    #[default]
+    Rapier,
+    /// The explicit soft-disk DEM (frictional Hookean, as in YADE).
+    Dem,
+}
+
+impl BackendKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Rapier => "rapier",
+            BackendKind::Dem => "dem",
+        }
+    }
+}
+
+/// Named sets of numerical settings: the speed/accuracy trade.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    #[default]
+    Fast,
+    Balanced,
+    Accurate,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Fast => "fast",
+            Preset::Balanced => "balanced",
+            Preset::Accurate => "accurate",
+        }
+    }
+}
+
+impl BackendConfig {
+    pub(super) fn validate(&self) -> Result<(), ConfigError> {
+        let b = self;
+        if let Some(dt) = b.dt {
+            check("backend.dt", dt, 1e-9, 0.1, "1e-9 to 0.1 s")?;
+        }
+        if let Some(it) = b.iterations {
+            check_u("backend.iterations", it as f64, 1.0, 100.0, "1 to 100")?;
+        }
+        if let Some(f) = b.stability_fraction {
+            check("backend.stability_fraction", f, 1e-3, 1.0, "1e-3 to 1")?;
+        }
+        if let Some(z) = b.damping_ratio {
+            check("backend.damping_ratio", z, 0.0, 100.0, "0 to 100")?;
+        }
+        if let Some(f) = b.safety_factor {
+            check("backend.safety_factor", f, 1e-4, 1.0, "1e-4 to 1")?;
+        }
+        if let Some(d) = b.local_damping {
+            check_half_open(
+                "backend.local_damping",
+                d,
+                0.0,
+                1.0,
+                "0 <= local_damping < 1",
+            )?;
+        }
+        if let Some(a) = b.tangential_ratio {
+            check("backend.tangential_ratio", a, 0.0, 10.0, "0 to 10")?;
+        }
+        if let Some(c) = b.tangential_damping {
+            check("backend.tangential_damping", c, 0.0, 10.0, "0 to 10")?;
+        }
+        if let Some(k) = b.skin {
+            check("backend.skin", k, 1e-3, 10.0, "1e-3 to 10 diameters")?;
+        }
+        Ok(())
+    }
+}
