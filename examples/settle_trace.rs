@@ -19,13 +19,13 @@
 //! geometrically to the scene's over N steps (`--ramp-steps`, default 30 000), keeping the
 //! tangential forces, and goes on at full stiffness. `--damping-from T D` sets the local
 //! damping to D from simulated time T on (a heavy damping after the grains have landed).
-//! `docs/dem_settle.md` holds what these traces showed.
+//! `docs/benchmarks/dem-settle.md` holds what these traces showed.
 
 use std::time::Instant;
 
 use mesogeo::geo_sim::SceneConfig;
-use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
+use mesogeo::geo_sim::backend::{Backend, BackendSettings};
 use mesogeo::geo_sim::generate::pour_cloud;
 use mesogeo::geo_sim::scene::pour::stiffen;
 use mesogeo::geo_sim::settle::Balance;
@@ -82,12 +82,16 @@ fn parse() -> Result<Args, String> {
     Ok(a)
 }
 
-/// A backend setting by name (a count, printed as an integer).
-fn setting(b: &DemBackend, name: &str) -> u64 {
-    b.settings()
-        .into_iter()
-        .find(|(k, _)| *k == name)
-        .map_or(0, |(_, v)| v as u64)
+/// The DEM's list builds and Verlet pairs so far.
+fn list_counts(b: &DemBackend) -> (u64, u64) {
+    match b.settings().detail {
+        BackendSettings::Dem {
+            list_builds,
+            verlet_pairs,
+            ..
+        } => (list_builds, verlet_pairs),
+        BackendSettings::Rapier { .. } => (0, 0),
+    }
 }
 
 fn main() {
@@ -149,6 +153,7 @@ fn main() {
             .filter(|c| c.fn_ > 0.0 && c.ft.abs() >= 0.999 * mu * c.fn_)
             .count() as f64
             / pairs.len().max(1) as f64;
+        let (builds, verlet) = list_counts(&b);
         println!(
             "| {:.3} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {} | {:.3} | {:.6} | {} | {} | {:.1} |",
             b.sim_time(),
@@ -160,8 +165,8 @@ fn main() {
             s.contacts.len(),
             at_cap,
             zc,
-            setting(&b, "list_builds"),
-            setting(&b, "verlet_pairs"),
+            builds,
+            verlet,
             start.elapsed().as_secs_f64()
         );
         held = if bal.holds(&cfg) { held + 1 } else { 0 };
@@ -175,7 +180,7 @@ fn main() {
             soft = false;
         }
     }
-    for (k, v) in b.settings() {
+    for (k, v) in b.settings().pairs() {
         println!("{k} = {v:.4e}");
     }
 }

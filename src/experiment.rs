@@ -64,14 +64,6 @@ pub struct FootingMeasures {
     pub geometry: Footing,
 }
 
-fn setting(o: &PourOutcome, name: &str) -> f64 {
-    o.settings
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, v)| *v)
-        .unwrap_or(f64::NAN)
-}
-
 fn cell_kind(cfg: &SceneConfig) -> CellKind {
     match cfg.stress.cells {
         CellsKind::Voronoi => CellKind::Voronoi,
@@ -128,7 +120,7 @@ fn simulate(
         snapshot: f.snapshot.clone(),
         balance: f.balance,
         wall_time: f.wall_time,
-        settings: f.settings.clone(),
+        settings: f.settings,
     };
     Ok((last, Some(f)))
 }
@@ -225,9 +217,9 @@ pub fn run_experiment(
         max_overlap_over_d: packing.max_overlap_over_d,
         coordination: packing.coordination,
         rattler_fraction: packing.rattler_fraction,
-        dt: setting(&outcome, "dt"),
-        kn_used: setting(&outcome, "kn_used"),
-        kn_physical: setting(&outcome, "kn_physical"),
+        dt: outcome.settings.dt,
+        kn_used: outcome.settings.kn_used,
+        kn_physical: outcome.settings.kn_physical,
         gamma: gf(|g| g.gamma),
         gamma_se: gf(|g| g.gamma_se),
         height_fit: gf(|g| g.height),

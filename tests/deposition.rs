@@ -26,10 +26,15 @@ fn a_soft_deposition_ends_at_rest_at_full_stiffness() {
     let r = s.floor_reaction() / s.weight();
     assert!((r - 1.0).abs() < 0.01, "floor / weight {r}");
     assert!(out.balance.holds(&cfg), "{:?}", out.balance);
-    let setting = |k: &str| out.settings.iter().find(|(n, _)| *n == k).map(|(_, v)| *v);
     // Handed on at the scene's stiffness (k_n = E t, t = 1 m) and its step.
-    assert_eq!(setting("kn_used"), Some(1e7));
-    let (dt, crit) = (setting("dt").unwrap(), setting("dt_critical").unwrap());
+    assert_eq!(out.settings.kn_used, 1e7);
+    let dt = out.settings.dt;
+    let mesogeo::geo_sim::backend::BackendSettings::Dem {
+        dt_critical: crit, ..
+    } = out.settings.detail
+    else {
+        panic!("a DEM pour reports DEM settings");
+    };
     assert!(
         (dt / crit - 0.3).abs() < 1e-9,
         "dt {dt} against critical {crit}"

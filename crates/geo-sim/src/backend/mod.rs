@@ -29,8 +29,8 @@ pub trait Backend: Send {
     /// The full state: disks and every force-carrying contact, per the sign rule of
     /// `geo_core::Contact`.
     fn snapshot(&self) -> Snapshot;
-    /// The numerical settings in force, for the summary and the docs (name, value).
-    fn settings(&self) -> Vec<(&'static str, f64)>;
+    /// The numerical settings in force, for the summary and the docs.
+    fn settings(&self) -> Settings;
     /// Adds the rigid footing with friction coefficient `mu` against the disks. It is
     /// kinematic: it moves only at the velocity it is given, whatever the soil pushes.
     fn add_footing(&mut self, footing: Footing, mu: f64);
@@ -60,6 +60,89 @@ pub trait Backend: Send {
     /// a soft deposition (`pour.deposition_stiffness`). Only the DEM has springs to scale;
     /// the config refuses the option for the others, so this default is never reached.
     fn set_stiffness_scale(&mut self, _scale: f64) {}
+}
+
+/// The numerical settings a backend runs with: what every backend has, then its own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Time step, s.
+    pub dt: f64,
+    /// Normal contact stiffness implied by E (k_n = E x 1 m) and realised, N/m.
+    pub kn_physical: f64,
+    pub kn_used: f64,
+    /// Damping ratio of the normal contact (rapier: of its constraint regularisation).
+    pub damping_ratio: f64,
+    pub detail: BackendSettings,
+}
+
+/// The settings only one backend has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BackendSettings {
+    Rapier {
+        /// Solver iterations (substeps) per step.
+        iterations: u32,
+        /// Contact natural frequency handed to rapier, Hz.
+        natural_frequency: f64,
+        /// kn_used / kn_physical.
+        stiffness_ratio: f64,
+        /// 2 pi f dt / iterations: rapier is stable while it stays below about 4.
+        stiffness_number: f64,
+    },
+    Dem {
+        /// Critical step 2 sqrt(m_eff,min / k_n), s, and dt over it.
+        dt_critical: f64,
+        safety_factor: f64,
+        /// Tangential stiffness, N/m; tangential over normal dashpot; local damping.
+        kt: f64,
+        tangential_damping: f64,
+        local_damping: f64,
+        /// Verlet list builds so far and pairs in the list.
+        list_builds: u64,
+        verlet_pairs: u64,
+    },
+}
+
+impl Settings {
+    /// Every setting as (name, value), for traces and docs.
+    pub fn pairs(&self) -> Vec<(&'static str, f64)> {
+        let mut v = vec![
+            ("dt", self.dt),
+            ("kn_physical", self.kn_physical),
+            ("kn_used", self.kn_used),
+            ("damping_ratio", self.damping_ratio),
+        ];
+        match self.detail {
+            BackendSettings::Rapier {
+                iterations,
+                natural_frequency,
+                stiffness_ratio,
+                stiffness_number,
+            } => v.extend([
+                ("iterations", f64::from(iterations)),
+                ("natural_frequency", natural_frequency),
+                ("stiffness_ratio", stiffness_ratio),
+                ("stiffness_number", stiffness_number),
+            ]),
+            BackendSettings::Dem {
+                dt_critical,
+                safety_factor,
+                kt,
+                tangential_damping,
+                local_damping,
+                list_builds,
+                verlet_pairs,
+            } => v.extend([
+                ("dt_critical", dt_critical),
+                ("safety_factor", safety_factor),
+                ("kt", kt),
+                ("tangential_damping", tangential_damping),
+                ("local_damping", local_damping),
+                ("list_builds", list_builds as f64),
+                ("verlet_pairs", verlet_pairs as f64),
+            ]),
+        }
+        v
+    }
 }
 
 /// A load servo as `Backend::step_servo` calls it: the footing after a step and the

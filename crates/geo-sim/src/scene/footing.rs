@@ -46,7 +46,7 @@ pub struct FootingOutcome {
     pub peak_load: f64,
     /// Wall time of the whole scene (pour + load), s.
     pub wall_time: f64,
-    pub settings: Vec<(&'static str, f64)>,
+    pub settings: crate::backend::Settings,
 }
 
 /// Pours, settles, loads and settles again one experiment with `seed`.

@@ -9,8 +9,7 @@ use crate::generate::pour_cloud;
 use crate::settle::{Balance, Progress, settle};
 
 /// Steps over which a soft deposition is stiffened to the scene's E, and how often the
-/// stiffness is raised meanwhile (measured on Case 1: 30 000 steps took the packing from
-/// E / 100 to E with one ring that died out within 0.1 s simulated).
+/// stiffness is raised meanwhile: slow enough that the packing rings once and settles.
 const STIFFEN_STEPS: u64 = 30_000;
 const RESCALE: u64 = 100;
 
@@ -21,8 +20,8 @@ pub struct PourOutcome {
     pub balance: Balance,
     /// Wall time of the pour and settle, s.
     pub wall_time: f64,
-    /// The backend's numerical settings (name, value).
-    pub settings: Vec<(&'static str, f64)>,
+    /// The backend's numerical settings.
+    pub settings: crate::backend::Settings,
 }
 
 /// Pours and settles one experiment with `seed`.

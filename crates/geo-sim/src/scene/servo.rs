@@ -8,8 +8,7 @@
 //! a grain slipping by 1e-8 m changes a contact's force by 100 N/m, so the reaction under a
 //! frictionless packing swings between 0 and the target from step to step, and a
 //! displacement step of error / sum k_n (2e-4 m/s) can neither follow the packing's creep nor
-//! tell a slip from a settlement (measured: 600 disks at E = 1e10 Pa, load at the checks
-//! 0.0-0.95 of the target for 4 s simulated; the full Case 2 at 4 kPa not held after 10 s).
+//! tell a slip from a settlement (`docs/case2.md`).
 //! A dead load needs no stiffness estimate: the footing follows the creep at zero load
 //! error, and it is at rest exactly when the reaction equals the applied load.
 //!

@@ -1,13 +1,12 @@
 //! Many steps in one parallel region: one thread per chunk for all the steps between two
 //! list builds, with two barriers per step, instead of a fork and join of the pool per step.
 //!
-//! **Why.** A Case 1 step on two threads takes ~120 us; the pool's fork and join (waking the
-//! idle worker, stealing its chunk, the caller's wait) took about a third of it: two
-//! one-thread processes side by side stepped 6e7 particle-steps/s together where one
-//! two-thread process stepped 4.2e7 (session 5, `bench_dem`), and on this VM a sleeping
-//! worker's virtual core halts and wakes slowly (`SPIN_FOR`). A barrier that spins meets
-//! the other thread within a microsecond; it yields the core as it spins and sleeps after
-//! 2 ms, so that an oversubscribed machine (tests beside each other) still progresses.
+//! **Why.** A fork and join of the pool per step (waking the idle worker, stealing its
+//! chunk, the caller's wait) costs a good part of a step of ~100 us, and on a virtual
+//! machine a sleeping worker's core halts and wakes slowly (`SPIN_FOR`); the measurements
+//! are in `docs/benchmarks/dem.md`. A barrier that spins meets the other thread within a
+//! microsecond; it yields the core as it spins and sleeps after 2 ms, so that an
+//! oversubscribed machine (tests beside each other) still progresses.
 //!
 //! **A step in the region**, chunk t's thread: (1) sweep chunk t (`sweep_chunk`, the same
 //! code as the one-step path); barrier; (2) finish chunk t's heads (`finish_heads`: their
@@ -49,8 +48,7 @@ use crate::backend::{FootingReading, ServoFn};
 /// How long a barrier wait spins (yielding the core every few microseconds, so that a
 /// thread of the region waiting for it on an oversubscribed machine gets to run) before it
 /// sleeps. Long: a virtual core that sleeps halts, and on a busy host waking it again
-/// took far longer than the step (sleeping after 50 us: one core idle for 5.4 s of an 8 s
-/// `bench_dem` run, 2 threads barely faster than 1; `/proc/stat`, session 6).
+/// takes far longer than a step (`docs/benchmarks/dem.md`).
 const SPIN_FOR: Duration = Duration::from_millis(2);
 
 /// A reusable barrier for a region's threads that spins, then sleeps on a condition

@@ -13,8 +13,7 @@
 //! earlier chunk's thread while its own thread runs, so no thread advances it or adds to
 //! its accumulator. Pairs with a head at either end also write their force to the pair
 //! buffer; after the chunks, each head gathers its forces from the buffer and is advanced.
-//! Heads are the disks within about two rows of a cut: 72-95 of the Case 1 pour's 5000 disks
-//! on 2 threads (2 %).
+//! Heads are the disks within about two rows of a cut, a few per cent of the disks.
 //!
 //! **Determinism.** A disk's sum is the start value (gravity) plus, in pair order, its
 //! j-side terms then its own run: the order the sweep adds them in, and the order a head's
@@ -48,10 +47,8 @@ pub(super) struct Layout {
 
 /// Per slot s, the estimated sweep work of slots 0..s (`work[n]` the total): a disk's
 /// update and a touching pair cost about one unit each, a pair apart (a distance test)
-/// a fifth. Pairs alone left the falling top of a pour, many disks and few pairs, to one
-/// thread (chunks of 287 and 4713 disks at first contact); pairs with their disks but not
-/// their contacts left the compressed bottom of the lattice benchmark's crystal (all its
-/// pairs touching) 20 % more work than the top (perf, session 6).
+/// a fifth: pairs alone would leave the falling top of a pour (many disks, few pairs) to
+/// one thread, and pairs without their contacts a compressed bottom more work than the top.
 fn work_before(pairs: &[Pair], kin: &[Kin]) -> Vec<f64> {
     let mut per = vec![1.0; kin.len()];
     for p in pairs {
@@ -368,8 +365,8 @@ pub(super) fn finish_heads(
 
 /// The sweep over one chunk: every pair whose i is in it, every disk in it but its heads.
 /// `CUT` false: the only chunk, without heads. With `CUT`, only the disks on an edge
-/// (`Layout::edge`) take the path that tests heads and the chunk's end per pair: those
-/// tests on every pair had cost a thread 10-20 % over the one-chunk sweep.
+/// (`Layout::edge`) take the path that tests heads and the chunk's end per pair, which
+/// would otherwise cost every pair.
 pub(super) fn sweep_chunk<const CUT: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce]) {
     for li in 0..c.kin.len() {
         let i = li + c.start;

@@ -1,7 +1,7 @@
 //! The rapier2d backend (f64 flavour): the fast, approximate end of the speed/accuracy trade.
 //!
 //! Only what the pour needs is modelled: no sleeping (sleeping bodies keep frozen impulses,
-//! RAPIER.md), no CCD, rotations locked when the grains are frictionless (nothing can spin
+//! docs/backends.md), no CCD, rotations locked when the grains are frictionless (nothing can spin
 //! them), floor and walls as fixed boxes rising ten diameters above the initial cloud.
 //!
 //! **Contact forces** (read from rapier 0.36's solver, `contact_with_coulomb_friction.rs`):
@@ -78,7 +78,7 @@ impl RapierBackend {
             tuning.damping_ratio,
         );
         // The grain scale: keeps the prediction distance (and so the pair count) at grain
-        // size (RAPIER.md: 0.6-0.8 s per step with length_unit = 1).
+        // size (0.6-0.8 s per step with length_unit = 1).
         ip.length_unit = cfg.particles.diameter;
         // ...but length_unit also scales the velocity cap: allow any free-fall speed.
         ip.normalized_max_linear_velocity = Real::MAX;
@@ -347,18 +347,20 @@ impl Backend for RapierBackend {
         super::snapshot_of(self, disks, contacts, self.domain, self.gravity, self.seed)
     }
 
-    fn settings(&self) -> Vec<(&'static str, f64)> {
+    fn settings(&self) -> super::Settings {
         let t = &self.tuning;
-        vec![
-            ("dt", t.dt),
-            ("iterations", t.iterations as f64),
-            ("natural_frequency", t.natural_frequency),
-            ("damping_ratio", t.damping_ratio),
-            ("kn_physical", t.kn_physical),
-            ("kn_used", t.kn_used),
-            ("stiffness_ratio", t.stiffness_ratio),
-            ("stiffness_number", t.stiffness_number),
-        ]
+        super::Settings {
+            dt: t.dt,
+            kn_physical: t.kn_physical,
+            kn_used: t.kn_used,
+            damping_ratio: t.damping_ratio,
+            detail: super::BackendSettings::Rapier {
+                iterations: t.iterations,
+                natural_frequency: t.natural_frequency,
+                stiffness_ratio: t.stiffness_ratio,
+                stiffness_number: t.stiffness_number,
+            },
+        }
     }
 
     fn add_footing(&mut self, footing: Footing, mu: f64) {

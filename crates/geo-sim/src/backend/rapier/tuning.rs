@@ -3,7 +3,7 @@
 //! rapier has no Young's modulus. Its contacts are constraints regularised as a spring-damper
 //! ("soft step", Catto 2011): natural frequency f and damping ratio zeta give, for a contact
 //! of effective mass m_eff, the spring constant `k = m_eff (2 pi f)^2` and the dashpot
-//! `c = 2 zeta m_eff (2 pi f)` (RAPIER.md measured the static stiffness of this rule: 2.9e6 N/m
+//! `c = 2 zeta m_eff (2 pi f)` (measured the static stiffness of this rule: 2.9e6 N/m
 //! at 600 Hz on a fixed body, 3.2e7 at 2000 Hz).
 //!
 //! **Target stiffness.** Everything is per unit thickness t = 1 m. The 2D analogue of
@@ -20,7 +20,7 @@
 //! wall frequency is sqrt(2) lower so that both realise the same k_n. With +-5 % diameters
 //! the disk mass, hence the realised k_n, varies by about +-10 %.
 //!
-//! **Stability.** rapier solves `iterations` substeps of h = dt / iterations; RAPIER.md found
+//! **Stability.** rapier solves `iterations` substeps of h = dt / iterations; measurements found
 //! it stable only while `2 pi f h < 4`. The stiffest usable contact at a given dt is therefore
 //! `omega_max = 4 / h`; a preset takes `omega = min(omega_phys, s omega_max)` with a safety
 //! fraction s. When the physical stiffness is out of reach the contacts are softer than E

@@ -1,0 +1,214 @@
+//! Building the DEM: the backend from a scene and a cloud, the Verlet list and its per-pair
+//! constants, the slots' sort along the cell grid, the stiffness scale.
+
+use geo_core::Domain;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::*;
+
+impl DemBackend {
+    pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
+        let p = &cfg.particles;
+        let b = &cfg.backend;
+        let kn = p.youngs_modulus * THICKNESS;
+        let mu = p.friction_coefficient();
+        let law = Law {
+            kn,
+            kt: b.tangential_ratio.unwrap_or(0.25) * kn,
+            zeta: damping_ratio(p.restitution),
+            mu,
+            mu_floor: cfg.domain.floor_friction_angle.map_or(mu, f64::tan),
+            mu_wall: cfg.domain.wall_friction_angle.tan(),
+            tangential_damping: b.tangential_damping.unwrap_or(0.5),
+        };
+        let r: Vec<f64> = cloud.iter().map(|d| d.radius).collect();
+        let m: Vec<f64> = r
+            .iter()
+            .map(|r| p.density * std::f64::consts::PI * r * r * THICKNESS)
+            .collect();
+        let m_min = m.iter().cloned().fold(f64::INFINITY, f64::min);
+        let dt_critical = 2.0 * (0.5 * m_min / kn).sqrt();
+        let safety = b.safety_factor.unwrap_or(match b.preset {
+            Preset::Fast => 0.3,
+            Preset::Balanced => 0.2,
+            Preset::Accurate => 0.1,
+        });
+        let dt = match b.dt {
+            Some(dt) if dt > dt_critical => {
+                return Err(ConfigError::OutOfRange {
+                    field: "backend.dt".into(),
+                    value: dt.to_string(),
+                    allowed: format!(
+                        "at most the critical step 2 sqrt(m_eff / k_n) = {dt_critical:.3e} s \
+                         for the dem backend at this E and D"
+                    ),
+                }
+                .into());
+            }
+            Some(dt) => dt,
+            None => safety * dt_critical,
+        };
+        let kin: Vec<Kin> = cloud
+            .iter()
+            .map(|d| Kin {
+                x: [d.x, d.z],
+                r: d.radius,
+                ..Kin::default()
+            })
+            .collect();
+        let body = kin
+            .iter()
+            .zip(&m)
+            .map(|(k, &m)| Body {
+                m,
+                inv_m: 1.0 / m,
+                inv_inertia: 1.0 / (0.5 * m * k.r * k.r),
+                x_at_build: k.x,
+            })
+            .collect();
+        let skin = b.skin.unwrap_or(0.1) * p.diameter;
+        let mut b = Self {
+            walls: vec![[WallState::default(); 4]; kin.len()],
+            touching: vec![0; kin.len()],
+            rebuild_due: AtomicBool::new(false),
+            builds: 0,
+            id: (0..kin.len() as u32).collect(),
+            kin,
+            body,
+            pairs: Vec::new(),
+            pair_cn: Vec::new(),
+            pair_force: Vec::new(),
+            adjacency: Adjacency::default(),
+            layout: Layout::default(),
+            ghost: Vec::new(),
+            acc: Vec::new(),
+            on_footing: Vec::new(),
+            law,
+            full: (law, dt),
+            dt,
+            time: 0.0,
+            dt_critical,
+            safety,
+            local_damping: b.local_damping.unwrap_or(0.05),
+            skin,
+            rotations: mu > 0.0
+                || law.mu_floor > 0.0
+                || law.mu_wall > 0.0
+                || b.rotations == Rotations::Always,
+            gravity: cfg.gravity.g,
+            domain: Domain {
+                width: cfg.domain.width,
+            },
+            steps: 0,
+            seed,
+            footing: None,
+            region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        b.rebuild();
+        Ok(b)
+    }
+
+    /// The critical step at the scene's stiffness, s.
+    pub fn dt_critical(&self) -> f64 {
+        self.dt_critical
+    }
+
+    /// Sets YADE's local damping coefficient d (0 <= d < 1).
+    pub fn set_local_damping(&mut self, d: f64) {
+        self.local_damping = d;
+    }
+
+    /// Runs with k_n, k_t = `scale` x the scene's, their dashpots at the same damping
+    /// ratios (c ~ sqrt(k)) and the step at the same fraction of the critical step
+    /// (dt ~ 1 / sqrt(k)). Tangential springs keep their force, not their displacement:
+    /// in a packing at rest the forces are set by equilibrium, and a spring force scaled
+    /// with k would pass the Coulomb cap and make the packing slip.
+    pub(super) fn scale_stiffness(&mut self, scale: f64) {
+        let (law, dt) = self.full;
+        let keep = self.law.kt / (law.kt * scale);
+        if keep.is_finite() && keep != 1.0 {
+            self.pairs.iter_mut().for_each(|p| p.us *= keep);
+            self.walls.iter_mut().flatten().for_each(|w| w.us *= keep);
+        }
+        self.law.kn = law.kn * scale;
+        self.law.kt = law.kt * scale;
+        self.dt = dt / scale.sqrt();
+        self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
+    }
+
+    pub(super) fn maybe_rebuild(&mut self) {
+        if self.rebuild_due.swap(false, Ordering::Relaxed) {
+            self.rebuild();
+        }
+    }
+
+    /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
+    pub(super) fn rebuild(&mut self) {
+        self.builds += 1;
+        self.sort_slots();
+        let x: Vec<[f64; 2]> = self.kin.iter().map(|k| k.x).collect();
+        let r: Vec<f64> = self.kin.iter().map(|k| k.r).collect();
+        self.pairs = build_pairs(&x, &r, self.skin, &self.pairs);
+        for (b, x) in self.body.iter_mut().zip(x) {
+            b.x_at_build = x;
+        }
+        self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
+        self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
+        self.layout = Layout::default();
+        self.acc.clear();
+        // Zeros: a pair apart leaves its slot untouched (see `sweep`).
+        self.pair_force.clear();
+        self.pair_force
+            .resize(self.pairs.len(), PairForce::default());
+    }
+
+    /// Puts the slots in the order of the cells of side 2 r_max + skin (rows of z, then x),
+    /// carrying every per-slot array and the pairs' springs along. A pair whose ends swap
+    /// order flips its normal and tangent, but not its spring: the sliding velocity
+    /// (v_j - v_i) . t - spin is the same seen from either end (`law`, tested).
+    pub(super) fn sort_slots(&mut self) {
+        let n = self.kin.len();
+        if n < 2 {
+            return;
+        }
+        let h = 2.0 * self.kin.iter().map(|k| k.r).fold(0.0, f64::max) + self.skin;
+        let x0 = self
+            .kin
+            .iter()
+            .map(|k| k.x[0])
+            .fold(f64::INFINITY, f64::min);
+        let z0 = self
+            .kin
+            .iter()
+            .map(|k| k.x[1])
+            .fold(f64::INFINITY, f64::min);
+        let cell = |k: &Kin| {
+            (
+                ((k.x[1] - z0) / h).floor() as i64,
+                ((k.x[0] - x0) / h).floor() as i64,
+            )
+        };
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        perm.sort_by_key(|&s| (cell(&self.kin[s as usize]), s));
+        if perm.iter().enumerate().all(|(q, &s)| q == s as usize) {
+            return;
+        }
+        let mut inv = vec![0u32; n];
+        for (q, &s) in perm.iter().enumerate() {
+            inv[s as usize] = q as u32;
+        }
+        fn gather<T: Copy>(v: &[T], perm: &[u32]) -> Vec<T> {
+            perm.iter().map(|&s| v[s as usize]).collect()
+        }
+        self.kin = gather(&self.kin, &perm);
+        self.body = gather(&self.body, &perm);
+        self.id = gather(&self.id, &perm);
+        self.walls = gather(&self.walls, &perm);
+        self.touching = gather(&self.touching, &perm);
+        for p in &mut self.pairs {
+            let (a, b) = (inv[p.i as usize], inv[p.j as usize]);
+            (p.i, p.j) = (a.min(b), a.max(b));
+        }
+        self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
+    }
+}

@@ -1,0 +1,181 @@
+//! The DEM's own tests: the law against a head-on collision, the step limit, the
+//! stiffness scale, bit-identical results on any number of threads.
+
+use super::*;
+use crate::generate::pour_cloud;
+
+fn scene(extra: &[&str]) -> SceneConfig {
+    let text = "[particles]\ncount = 2\ndiameter = 0.01\ndensity = 2600\n\
+                youngs_modulus = 1e7\nfriction_angle = 0.5235987755982988\n\
+                [domain]\nwidth = 0.2\n[backend]\nkind = \"dem\"\n";
+    let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    SceneConfig::from_toml_str(text, "t", &o).unwrap()
+}
+
+/// Rebound over approach speed of two disks meeting head-on without gravity.
+fn head_on(e: f64, safety: f64) -> f64 {
+    let cfg = scene(&[
+        "gravity.g=0.001",
+        &format!("particles.restitution={e}"),
+        "backend.local_damping=0.0",
+        &format!("backend.safety_factor={safety}"),
+    ]);
+    let cloud = [
+        DiskInit {
+            x: -0.0051,
+            z: 0.1,
+            radius: 0.005,
+        },
+        DiskInit {
+            x: 0.0051,
+            z: 0.1,
+            radius: 0.005,
+        },
+    ];
+    let mut b = DemBackend::new(&cfg, &cloud, 0).unwrap();
+    b.kin[0].v = [0.5, 0.0];
+    b.kin[1].v = [-0.5, 0.0];
+    // Contact lasts pi / omega_d ~ 1e-3 s: 0.01 s sees it through.
+    let steps = (0.01 / b.dt) as u64;
+    b.step(steps);
+    b.kin[1].v[0] - b.kin[0].v[0]
+}
+
+/// The rebound matches the restitution the dashpot was built from, with a first-order
+/// error in dt (the leapfrog's dashpot sees the half-step velocity): within 4 % at
+/// dt = 0.02 dt_crit and 0.5 % at 0.002 dt_crit.
+#[test]
+fn head_on_collision_restitution_matches_the_damping() {
+    for e in [0.2, 0.5, 0.9] {
+        let coarse = head_on(e, 0.02);
+        let fine = head_on(e, 0.002);
+        assert!(
+            (coarse / e - 1.0).abs() < 0.04,
+            "e = {e}: {coarse} at 0.02 dt_c"
+        );
+        assert!(
+            (fine / e - 1.0).abs() < 0.005,
+            "e = {e}: {fine} at 0.002 dt_c"
+        );
+    }
+}
+
+#[test]
+fn a_step_above_the_critical_one_is_refused() {
+    let cfg = scene(&[]);
+    let cloud = pour_cloud(&cfg, 1).unwrap();
+    let crit = DemBackend::new(&cfg, &cloud, 1).unwrap().dt_critical();
+    let bad = scene(&[&format!("backend.dt={}", 2.0 * crit)]);
+    let e = DemBackend::new(&bad, &cloud, 1).err().unwrap().to_string();
+    assert!(e.contains("backend.dt") && e.contains("critical"), "{e}");
+}
+
+/// Scaling the stiffness keeps the tangential force a contact carries, scales the step
+/// as 1 / sqrt(k), and the simulated time runs on with the new step.
+#[test]
+fn a_stiffness_scale_keeps_tangential_forces_and_the_step_fraction() {
+    let cfg = scene(&["gravity.g=0.001"]);
+    let cloud = [
+        DiskInit {
+            x: -0.004999,
+            z: 0.1,
+            radius: 0.005,
+        },
+        DiskInit {
+            x: 0.004999,
+            z: 0.1,
+            radius: 0.005,
+        },
+    ];
+    let mut b = DemBackend::new(&cfg, &cloud, 0).unwrap();
+    assert_eq!(b.pairs.len(), 1);
+    b.pairs[0].us = 1e-9;
+    let (dt, ft) = (b.dt(), b.law.kt * b.pairs[0].us);
+    b.scale_stiffness(0.01);
+    assert!((b.dt() / dt - 10.0).abs() < 1e-12);
+    assert!((b.law.kt * b.pairs[0].us / ft - 1.0).abs() < 1e-12);
+    b.step(3);
+    assert!((b.sim_time() - 3.0 * b.dt()).abs() < 1e-15);
+    b.scale_stiffness(1.0);
+    assert!((b.dt() / dt - 1.0).abs() < 1e-12);
+    assert!((b.law.kn - cfg.particles.youngs_modulus * THICKNESS).abs() < 1e-6);
+}
+
+/// Forces are summed in a fixed order: one chunk and two or three (`sweep`), stepped one
+/// at a time or in regions (`region`), give the same bits, through list builds,
+/// frictional walls, a footing pushed into the pile and a servo reading every step.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let cfg = scene(&[
+        "particles.count=600",
+        "domain.width=0.6",
+        "domain.wall_friction_angle=0.3",
+    ]);
+    let cloud = pour_cloud(&cfg, 3).unwrap();
+    // `region`: whether runs of steps go by regions (on any machine) or fork per step.
+    let run = |threads: usize, region: bool| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
+                b.region_threads = if region { usize::MAX } else { 1 };
+                b.step(4000);
+                // Onto the landed disks under it.
+                let top = b
+                    .disks()
+                    .iter()
+                    .filter(|d| d.x.abs() < 0.05)
+                    .map(|d| d.z + d.radius)
+                    .fold(0.0, f64::max);
+                let footing = Footing {
+                    x: 0.0,
+                    half_width: 0.05,
+                    bottom: top,
+                    height: 0.02,
+                };
+                b.add_footing(footing, 0.2);
+                b.set_footing_velocity(-0.2);
+                // Single steps (a fork of the pool each), then a region per list build.
+                for _ in 0..50 {
+                    b.step(1);
+                }
+                b.step(1450);
+                // Under a servo that reacts to every step's reading, stopped by it.
+                let l0 = b.footing().map_or(0.0, |f| f.load);
+                let mut seen = Vec::new();
+                let ran = b.step_servo(1500, &mut |r, t| {
+                    seen.push((r.load, r.contacts, r.geometry.bottom, t));
+                    (seen.len() < 1200).then_some(if r.load > l0 { 0.02 } else { -0.1 })
+                });
+                assert_eq!((ran, seen.len()), (1200, 1200), "the servo stopped it");
+                let cut = (b.layout.chunks(), b.layout.heads().len());
+                (
+                    b.snapshot(),
+                    (b.footing().map(|f| f.load), seen),
+                    b.builds,
+                    cut,
+                )
+            })
+    };
+    let (a, a_load, a_builds, a_cut) = run(1, true);
+    assert_eq!(a_cut, (1, 0), "one thread, one chunk");
+    assert!(!a.contacts.is_empty(), "the cloud has landed");
+    assert!(a_builds > 3, "the list was rebuilt: {a_builds}");
+    assert!(
+        a.contacts
+            .iter()
+            .any(|c| c.j == Partner::Boundary(Boundary::Footing)),
+        "the footing touches the pile"
+    );
+    for (threads, region) in [(2, true), (3, true), (2, false)] {
+        let (c, c_load, _, (chunks, heads)) = run(threads, region);
+        // The cut path ran: a chunk per thread, heads finished after them.
+        assert_eq!(chunks, threads);
+        assert!(heads > 0 && heads < 600 / 3, "{heads} heads");
+        assert_eq!(a.disks, c.disks, "{threads} threads, region {region}");
+        assert_eq!(a.contacts, c.contacts, "{threads} threads, region {region}");
+        assert_eq!(a_load, c_load, "{threads} threads, region {region}");
+    }
+}
