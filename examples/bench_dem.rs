@@ -4,7 +4,7 @@
 //! cargo run --release --example bench_dem [-- STEPS [REPEATS]]
 //! ```
 //! Each thread count runs REPEATS times (default 5), interleaved: the table gives the best
-//! and the median wall time (this VM's neighbours move single runs by +-30 %).
+//! and the median wall time (on a shared virtual machine single runs move by tens of per cent).
 //! 5000 disks of the Case 1 grain size (E = 1e10 Pa), all of the mean diameter, start on a
 //! triangular lattice with gaps of 1e-4 D, so every disk touches its six neighbours within
 //! the 200 warm-up steps and the crystal compresses under gravity: a contact density above

@@ -2,22 +2,22 @@
 //! in one run, and the ratios of their particle-steps per second.
 //!
 //! ```text
-//! apt-get install -y lammps yade                  # Debian's packages (PEERS.md), once
+//! apt-get install -y lammps yade                  # Debian's packages, once
 //! cargo run --release --example bench_peers [-- STEPS]
 //! ```
 //! The scene is `bench_dem`'s: 5000 disks of D = 0.01 m on a triangular lattice 1e-4 D
 //! apart, compressing under gravity (every disk in contact, like a settled pile). Both codes
-//! get the same stiffness k_n = 5e7 N/m (PEERS.md's LAMMPS run, E r), k_t = k_n / 4,
+//! get the same stiffness k_n = 5e7 N/m (the LAMMPS set-up of docs/benchmarks/peers.md, E r), k_t = k_n / 4,
 //! mu = tan(pi/6), the same time step dt = 1.211e-6 s and the same 2D masses (LAMMPS's
 //! `read_data` takes a sphere density: it is set to 3 rho / (4 r) so that its sphere mass is
 //! the disk mass rho pi r^2 per metre). LAMMPS runs `gran/hooke/history` with walls
 //! `wall/gran`, `nve/sphere` and `enforce2d`, on 1 process and on 2 (`mpirun -np 2`), and
-//! its "Loop time" is compared with the DEM's wall time on 1 and 2 threads. YADE (PEERS.md's
+//! its "Loop time" is compared with the DEM's wall time on 1 and 2 threads. YADE (docs/benchmarks/peers.md's
 //! set-up) gets the same disks as spheres confined to the plane (`blockedDOFs = "zXY"`),
 //! `FrictMat` with E = k_n / r (its k_n = E 2 r1 r2 / (r1 + r2)) and poisson = k_t / k_n,
 //! the same sphere density, walls as `utils.wall`, `Law2_ScGeom_FrictPhys_CundallStrack`,
 //! `NewtonIntegrator(damping = 0.2)`, the same skin as `verletDist`, on `-j 1` and `-j 2`,
-//! stepped in chunks of `O.run(2000, True)` (PEERS.md: a PyRunner loop is ~10x slower) and
+//! stepped in chunks of `O.run(2000, True)` (a PyRunner loop is ~10x slower) and
 //! timed inside the script around the steps only. Without `lmp` or `yade` on the PATH their
 //! cells say how to install them. The DEM keeps its own law (contact dashpots, local
 //! damping 0.05): the same contacts cost the same work whatever the coefficients.

@@ -11,11 +11,10 @@ pub use geo_sim;
 pub use geo_stats;
 pub use geo_stress;
 
+pub mod analysis;
 pub mod ensemble;
 mod experiment;
-pub mod figures;
 pub mod points;
-pub mod report;
 pub mod tradeoff;
 
 pub use experiment::{

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use mesogeo::geo_sim::SceneConfig;
 
+mod compare_cli;
 mod ensemble_cli;
 mod progress;
 mod stats_cli;
@@ -43,6 +44,10 @@ enum Verb {
     Fit(stats_cli::FitArgs),
     /// Compare the samples of a folder of experiments with theory (comparison.parquet).
     Analyze(stats_cli::AnalyzeArgs),
+    /// Several ensembles of one Case 1 scene side by side (e.g. backends and presets):
+    /// statistics per row with experiment-level intervals, differences from a reference,
+    /// permutation tests; compare.parquet, compare_tests.parquet, compare.md, figures.
+    Compare(compare_cli::CompareArgs),
 }
 
 #[derive(clap::Args)]
@@ -69,13 +74,14 @@ struct RunArgs {
 struct BenchArgs {
     /// What to measure: tradeoff.
     what: String,
-    /// A small scene (200 disks, one seed, E = 1e8 Pa for the DEM): about a minute.
+    /// A small scene (200 disks, two seeds, E = 1e8 Pa for the DEM): a few minutes.
     #[arg(long)]
     quick: bool,
     /// Scene to pour (default: examples/case1_gravity.toml with 400 disks in 0.2 m).
     #[arg(long)]
     scene: Option<PathBuf>,
-    /// Seeds (default 1).
+    /// Seeds, one packing each (default 1,2,3,4,5; with --quick 1,2): the intervals are over
+    /// these packings.
     #[arg(long, value_delimiter = ',')]
     seeds: Option<Vec<u64>>,
     /// Folder for tradeoff.parquet.
@@ -107,7 +113,13 @@ fn bench(a: BenchArgs) -> Result<()> {
     sets.extend(a.sets.iter().cloned());
     let path = a.scene.clone().unwrap_or_else(|| PathBuf::from(CASE1));
     let cfg = SceneConfig::load(&path, &sets)?;
-    let seeds = a.seeds.clone().unwrap_or_else(|| vec![1]);
+    let seeds = a.seeds.clone().unwrap_or_else(|| {
+        if a.quick {
+            vec![1, 2]
+        } else {
+            (1..=5).collect()
+        }
+    });
     let rows =
         mesogeo::tradeoff::tradeoff(&cfg, &mesogeo::tradeoff::ALL, &seeds, &mut |b, p, s| {
             eprintln!("mesogeo: bench tradeoff: {b} / {p}, seed {s}");
@@ -129,7 +141,7 @@ fn bench(a: BenchArgs) -> Result<()> {
     } else {
         println!("{}", mesogeo::tradeoff::markdown(&rows));
         println!(
-            "wrote {} and the Pareto figures pareto_szz, pareto_sigma (SVG + PNG)",
+            "wrote {} and the Pareto figures pareto_porosity, pareto_cv, pareto_sigma (SVG + PNG)",
             a.out.join("tradeoff.parquet").display()
         );
     }
@@ -230,6 +242,7 @@ fn main() -> ExitCode {
         Verb::Export(a) => export(a),
         Verb::Bench(a) => bench(a),
         Verb::Analyze(a) => stats_cli::analyze(a),
+        Verb::Compare(a) => compare_cli::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

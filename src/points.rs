@@ -191,7 +191,7 @@ pub fn compare_points(
         .collect()
 }
 
-/// `control.parquet` (an extension of DESIGN.md): per control point, the homogenised
+/// `control.parquet` (an extension of the output contract, docs/output-format.md): per control point, the homogenised
 /// stress (Pa), shear ratio s and principal rotation (degrees from the vertical,
 /// counter-clockwise positive) measured and from theory.
 pub fn control_frame(experiment: u64, rows: &[PointComparison]) -> Result<DataFrame, IoError> {

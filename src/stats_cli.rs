@@ -217,98 +217,11 @@ pub struct AnalyzeArgs {
     json: bool,
 }
 
-/// The comparison table of an ensemble (the first part of `analyze`: tables; figures and the
-/// packing report come with the ensemble verb).
+/// `mesogeo analyze`: the library's analysis, printed.
 pub fn analyze(a: AnalyzeArgs) -> Result<()> {
-    use mesogeo::geo_sim::SceneConfig;
-    use mesogeo::geo_stats::compare::{
-        CompareParams, FootingParams, comparison_frame, comparison_rows,
-    };
-    let scenes = mesogeo::geo_io::find_parts(&a.dir, "scene.toml")?;
-    let Some(first) = scenes.first() else {
-        bail!(
-            "{}: no scene.toml below this folder (is it a mesogeo output?)",
-            a.dir.display()
-        );
-    };
-    let cfg = SceneConfig::load(first, &[])?;
-    for s in &scenes[1..] {
-        let other = SceneConfig::load(s, &[])?;
-        // Seeds differ between experiments; everything else must match.
-        let (mut x, mut y) = (cfg.clone(), other);
-        x.scene.seed = 0;
-        y.scene.seed = 0;
-        if x != y {
-            bail!(
-                "{} and {} hold different scenes: analyze one ensemble at a time",
-                first.display(),
-                s.display()
-            );
-        }
-    }
-    let samples = mesogeo::geo_io::read_parts(&a.dir, "samples.parquet")?;
-    let summary = mesogeo::geo_io::read_parts(&a.dir, "summary.parquet")?;
-    let rows = comparison_rows(
-        &samples,
-        &summary,
-        &CompareParams {
-            density: cfg.particles.density,
-            g: cfg.gravity.g,
-            diameter: cfg.particles.diameter,
-            fit: FitOptions {
-                level: 0.95,
-                bootstrap: a.bootstrap,
-                seed: 1,
-            },
-            footing: cfg.footing.as_ref().map(|f| FootingParams {
-                x: f.x,
-                width: f.width,
-            }),
-        },
-    )
-    .with_context(|| format!("{}", a.dir.display()))?;
-    let mut df = comparison_frame(&rows)?;
     let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    use mesogeo::report;
-    let key = mesogeo::figures::group_key(&samples, cfg.footing.is_some());
-    let mut figures = mesogeo::figures::report_figures(&samples, key, &out)
-        .with_context(|| format!("figures of {}", a.dir.display()))?;
-    let stats = report::packing_stats(&summary);
-    // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
-    // per-disk stresses (an ensemble may have skipped them: `[output] tables`).
-    let has_stress = !mesogeo::geo_io::find_parts(&a.dir, "stress.parquet")?.is_empty();
-    let corr = if cfg.footing.is_none() && has_stress {
-        let stress = mesogeo::geo_io::read_parts(&a.dir, "stress.parquet")?;
-        let mut points: Vec<(String, f64)> = cfg
-            .control_points
-            .iter()
-            .map(|c| (c.name.clone(), c.depth))
-            .collect();
-        for r in &cfg.control_rows {
-            points.extend(r.depths.iter().map(|z| (format!("{}@{z}", r.name), *z)));
-        }
-        let d = cfg.particles.diameter;
-        let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * cfg.domain.width);
-        report::row_correlations(&stress, &points, d, cfg.domain.width, margin)?
-    } else {
-        Vec::new()
-    };
-    for c in &corr {
-        figures.extend(mesogeo::figures::correlation_figure(c, &out)?);
-    }
-    let twice = report::exceed_twice(&samples, key)?;
-    let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figures);
-    mesogeo::geo_io::write_parquet_atomic(
-        &mut report::packing_frame(&stats)?,
-        &out.join("packing.parquet"),
-    )?;
-    mesogeo::geo_io::write_parquet_atomic(
-        &mut report::correlation_frame(&corr)?,
-        &out.join("correlation.parquet"),
-    )?;
-    mesogeo::geo_io::write_text_atomic(&out.join("report.md"), &md)?;
-    mesogeo::geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
+    let r = mesogeo::analysis::analyze::analyze(&a.dir, &out, a.bootstrap)?;
+    let (rows, figures) = (&r.rows, &r.figures);
     if a.json {
         let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
         let list: Vec<_> = rows
@@ -316,6 +229,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
             .map(|r| {
                 json!({
                     "point": r.point, "component": r.component, "n": r.n,
+                    "experiments": r.experiments,
+                    "effective_size": finite(r.effective_size),
                     "expected_mean": finite(r.expected_mean),
                     "expected_interval": [finite(r.expected_lo), finite(r.expected_hi)],
                     "sample_mean": finite(r.sample_mean),
@@ -323,13 +238,14 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
                     "within": r.within, "dist": r.fit.family.name(),
                     "ks_statistic": r.fit.ks_statistic, "ks_pvalue": r.fit.ks_pvalue,
                     "ks_pvalue_bootstrap": finite(r.fit.ks_pvalue_bootstrap),
+                    "ks_pvalue_clustered": finite(r.ks_pvalue_clustered),
                 })
             })
             .collect();
         println!(
             "{}",
             json!({
-                "experiments": summary.height(),
+                "experiments": r.experiments,
                 "report": out.display().to_string(),
                 "rows": list,
                 "figures": figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
@@ -338,7 +254,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     } else {
         println!(
             "{} experiments; extensive stresses in J/m\n{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8} {:>8}",
-            summary.height(),
+            r.experiments,
             "point",
             "comp",
             "n",
@@ -349,7 +265,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
             "KS p",
             "boot p"
         );
-        for r in &rows {
+        for r in rows {
             println!(
                 "{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8.3} {:>8.3}",
                 r.point,

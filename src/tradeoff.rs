@@ -1,40 +1,51 @@
 //! `mesogeo bench tradeoff`: what each backend and preset costs and what it changes.
 //!
-//! The same packings (same scene, same seeds) are poured on every backend and preset. Per
-//! row: wall time per experiment, steps, and errors (names ending in `_err`):
-//! - `floor_err` = |floor reaction / weight - 1|;
-//! - `unbalanced_err`: the unbalanced force ratio at rest;
-//! - `overlap_err`: mean overlap over the mean radius;
-//! - `sigma_err` = |mean sigma_zz over gamma z - 1| in the slabs within 15 % of H of mid-depth;
-//! - `porosity_err`, `k0_err`: absolute differences from the reference row (the most
-//!   accurate: dem / accurate);
-//! - `szz_ks_err`: the two-sample KS distance between the S_zz of the disks of the mid-depth
-//!   band and the reference row's.
+//! The same packings (same scene, same seeds) are poured on every backend and preset; each
+//! seed is one experiment, and every figure of a row is a mean over its experiments with a
+//! 95 % interval over experiments (`geo_stats::cluster`: a t interval for one value per
+//! experiment, an experiment-level bootstrap for the S_zz distribution of the mid-depth
+//! disks, whose disks of one packing are not independent). Per row:
+//! - cost: wall time per experiment, steps, simulated time;
+//! - accuracy against the physics: `floor_err` = |floor reaction / weight - 1|, the
+//!   unbalanced force ratio at rest, `overlap_err` (mean overlap over the mean radius), and
+//!   `sigma_ratio` = mean sigma_zz over gamma z in the slabs within 15 % of H of mid-depth;
+//! - the packing and its stresses: porosity, K0, the CV of S_zz of the mid-depth disks;
+//! - against the reference row (the last: dem / accurate): the differences of porosity, K0
+//!   and S_zz's CV with their intervals, and the KS distance of the S_zz samples with the
+//!   p-value of a permutation test that shuffles whole experiments between the two rows.
 
 use geo_sim::SceneConfig;
 use geo_sim::config::{BackendKind, Preset};
-use geo_stats::fit::ks_two_sample;
+use geo_stats::cluster::{
+    Clustered, Estimate, Resampling, bootstrap, bootstrap_difference, cv, ks_distance,
+    mean_difference, permutation_test,
+};
 
 use crate::run_experiment;
 
-/// One row of the table, averaged over the seeds.
+/// One row of the table.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     pub backend: String,
     pub preset: String,
     pub experiments: usize,
-    pub wall_time: f64,
+    pub wall_time: Estimate,
     pub steps: f64,
     pub sim_time: f64,
     pub floor_err: f64,
     pub unbalanced_err: f64,
     pub overlap_err: f64,
-    pub sigma_err: f64,
-    pub porosity: f64,
-    pub k0: f64,
-    pub porosity_err: f64,
-    pub k0_err: f64,
-    pub szz_ks_err: f64,
+    pub sigma_ratio: Estimate,
+    pub porosity: Estimate,
+    pub k0: Estimate,
+    pub szz_cv: Estimate,
+    /// Differences from the reference row (zero for the reference itself).
+    pub porosity_diff: Estimate,
+    pub k0_diff: Estimate,
+    pub szz_cv_diff: Estimate,
+    /// KS distance of the S_zz samples from the reference row's, and its permutation p.
+    pub szz_ks: f64,
+    pub szz_ks_p: f64,
 }
 
 /// What one experiment gives a row (and `examples/bench_deposition.rs` its comparison).
@@ -50,8 +61,9 @@ pub struct Measured {
     pub unbalanced: f64,
     /// Mean overlap over the mean radius.
     pub overlap: f64,
-    /// |mean sigma_zz / (gamma z) - 1| in the mid-depth band.
+    /// |mean sigma_zz / (gamma z) - 1| in the mid-depth band, and the ratio itself.
     pub sigma: f64,
+    pub sigma_ratio: f64,
     pub porosity: f64,
     pub k0: f64,
     /// Packing height H, m.
@@ -93,6 +105,7 @@ pub fn measure(cfg: &SceneConfig, seed: u64) -> Result<Measured, crate::Experime
         } else {
             f64::NAN
         },
+        sigma_ratio: if den > 0.0 { num / den } else { f64::NAN },
         porosity: s.porosity,
         k0: s.k0,
         height: h,
@@ -116,6 +129,37 @@ pub const ALL: [(BackendKind, Preset); 6] = [
     (BackendKind::Dem, Preset::Accurate),
 ];
 
+/// One value per experiment, as clusters of one.
+fn per_experiment(rs: &[Measured], f: fn(&Measured) -> f64) -> Clustered {
+    Clustered {
+        groups: rs
+            .iter()
+            .map(|m| vec![f(m)])
+            .filter(|g| g[0].is_finite())
+            .collect(),
+    }
+}
+
+/// The S_zz of each experiment's mid-depth disks, one cluster per experiment.
+fn szz_clusters(rs: &[Measured]) -> Clustered {
+    Clustered {
+        groups: rs
+            .iter()
+            .map(|m| m.szz.clone())
+            .filter(|g| !g.is_empty())
+            .collect(),
+    }
+}
+
+/// With one experiment an interval is not defined: the estimate alone (NaN bounds).
+fn or_point(r: Result<Estimate, geo_stats::StatsError>, value: f64) -> Estimate {
+    r.unwrap_or(Estimate {
+        value,
+        lo: f64::NAN,
+        hi: f64::NAN,
+    })
+}
+
 /// Runs every (backend, preset) of `combos` on `base` for `seeds`; the last combination is
 /// the reference.
 pub fn tradeoff(
@@ -136,54 +180,66 @@ pub fn tradeoff(
         }
         raws.push(rs);
     }
-    let reference = raws.last().map(|r| {
-        (
-            mean(r.iter().map(|x| x.porosity)),
-            mean(r.iter().map(|x| x.k0)),
-            r.iter()
-                .flat_map(|x| x.szz.iter().copied())
-                .collect::<Vec<f64>>(),
-        )
-    });
+    let opt = Resampling {
+        reps: 999,
+        seed: 1,
+        level: 0.95,
+    };
+    let empty = Vec::new();
+    let reference = raws.last().unwrap_or(&empty);
+    let (rp, rk, rs) = (
+        per_experiment(reference, |m| m.porosity),
+        per_experiment(reference, |m| m.k0),
+        szz_clusters(reference),
+    );
     Ok(combos
         .iter()
         .zip(&raws)
-        .map(|((kind, preset), rs)| {
-            let por = mean(rs.iter().map(|x| x.porosity));
-            let k0 = mean(rs.iter().map(|x| x.k0));
-            let szz: Vec<f64> = rs.iter().flat_map(|x| x.szz.iter().copied()).collect();
-            let (rp, rk, rs_ref) = reference.clone().unwrap_or((por, k0, szz.clone()));
+        .map(|((kind, preset), ms)| {
+            let por = per_experiment(ms, |m| m.porosity);
+            let k0 = per_experiment(ms, |m| m.k0);
+            let szz = szz_clusters(ms);
+            let cv_all = cv(&szz.pooled());
+            let (ks, ks_p) =
+                permutation_test(&szz, &rs, &ks_distance, opt).unwrap_or((f64::NAN, f64::NAN));
             Row {
                 backend: kind.name().to_string(),
                 preset: preset.name().to_string(),
-                experiments: rs.len(),
-                wall_time: mean(rs.iter().map(|x| x.wall)),
-                steps: mean(rs.iter().map(|x| x.steps)),
-                sim_time: mean(rs.iter().map(|x| x.sim)),
-                floor_err: mean(rs.iter().map(|x| x.floor)),
-                unbalanced_err: mean(rs.iter().map(|x| x.unbalanced)),
-                overlap_err: mean(rs.iter().map(|x| x.overlap)),
-                sigma_err: mean(rs.iter().map(|x| x.sigma)),
-                porosity: por,
-                k0,
-                porosity_err: (por - rp).abs(),
-                k0_err: (k0 - rk).abs(),
-                szz_ks_err: ks_two_sample(&szz, &rs_ref),
+                experiments: ms.len(),
+                wall_time: per_experiment(ms, |m| m.wall).mean_interval(opt.level),
+                steps: mean(ms.iter().map(|x| x.steps)),
+                sim_time: mean(ms.iter().map(|x| x.sim)),
+                floor_err: mean(ms.iter().map(|x| x.floor)),
+                unbalanced_err: mean(ms.iter().map(|x| x.unbalanced)),
+                overlap_err: mean(ms.iter().map(|x| x.overlap)),
+                sigma_ratio: per_experiment(ms, |m| m.sigma_ratio).mean_interval(opt.level),
+                porosity: por.mean_interval(opt.level),
+                k0: k0.mean_interval(opt.level),
+                szz_cv: or_point(bootstrap(&szz, &cv, opt), cv_all),
+                porosity_diff: mean_difference(&por, &rp, opt.level),
+                k0_diff: mean_difference(&k0, &rk, opt.level),
+                szz_cv_diff: or_point(
+                    bootstrap_difference(&szz, &rs, &cv, opt),
+                    cv_all - cv(&rs.pooled()),
+                ),
+                szz_ks: ks,
+                szz_ks_p: ks_p,
             }
         })
         .collect())
 }
 
-/// The rows as a DataFrame (`tradeoff.parquet`).
+/// The rows as a DataFrame (`tradeoff.parquet`): an estimate `name` is three columns,
+/// `name`, `name_lo` and `name_hi`.
 pub fn frame(rows: &[Row]) -> Result<polars::prelude::DataFrame, geo_io::IoError> {
     use polars::prelude::*;
-    let f = |name: &str, g: fn(&Row) -> f64| {
+    let f = |name: &str, g: &dyn Fn(&Row) -> f64| {
         Column::from(Series::new(
             name.into(),
             rows.iter().map(g).collect::<Vec<f64>>(),
         ))
     };
-    let cols = vec![
+    let mut cols = vec![
         Column::from(Series::new(
             "backend".into(),
             rows.iter().map(|r| r.backend.as_str()).collect::<Vec<_>>(),
@@ -198,95 +254,143 @@ pub fn frame(rows: &[Row]) -> Result<polars::prelude::DataFrame, geo_io::IoError
                 .map(|r| r.experiments as u64)
                 .collect::<Vec<_>>(),
         )),
-        f("wall_time", |r| r.wall_time),
-        f("steps", |r| r.steps),
-        f("sim_time", |r| r.sim_time),
-        f("floor_err", |r| r.floor_err),
-        f("unbalanced_err", |r| r.unbalanced_err),
-        f("overlap_err", |r| r.overlap_err),
-        f("sigma_err", |r| r.sigma_err),
-        f("porosity", |r| r.porosity),
-        f("k0", |r| r.k0),
-        f("porosity_err", |r| r.porosity_err),
-        f("k0_err", |r| r.k0_err),
-        f("szz_ks_err", |r| r.szz_ks_err),
     ];
+    type Pick = fn(&Row) -> &Estimate;
+    let estimates: [(&str, Pick); 8] = [
+        ("wall_time", |r| &r.wall_time),
+        ("sigma_ratio", |r| &r.sigma_ratio),
+        ("porosity", |r| &r.porosity),
+        ("k0", |r| &r.k0),
+        ("szz_cv", |r| &r.szz_cv),
+        ("porosity_diff", |r| &r.porosity_diff),
+        ("k0_diff", |r| &r.k0_diff),
+        ("szz_cv_diff", |r| &r.szz_cv_diff),
+    ];
+    for (name, pick) in estimates {
+        cols.push(f(name, &|r| pick(r).value));
+        cols.push(f(&format!("{name}_lo"), &|r| pick(r).lo));
+        cols.push(f(&format!("{name}_hi"), &|r| pick(r).hi));
+    }
+    type Plain = fn(&Row) -> f64;
+    let plain: [(&str, Plain); 7] = [
+        ("steps", |r| r.steps),
+        ("sim_time", |r| r.sim_time),
+        ("floor_err", |r| r.floor_err),
+        ("unbalanced_err", |r| r.unbalanced_err),
+        ("overlap_err", |r| r.overlap_err),
+        ("szz_ks", |r| r.szz_ks),
+        ("szz_ks_p", |r| r.szz_ks_p),
+    ];
+    for (name, g) in plain {
+        cols.push(f(name, &g));
+    }
     DataFrame::new(rows.len(), cols).map_err(|e| geo_io::IoError::Frame {
         table: "tradeoff",
         message: e.to_string(),
     })
 }
 
-/// The rows as a Markdown table.
+fn pm(e: &Estimate, digits: usize) -> String {
+    if e.lo.is_finite() {
+        format!(
+            "{:.digits$} [{:.digits$}, {:.digits$}]",
+            e.value, e.lo, e.hi
+        )
+    } else {
+        format!("{:.digits$}", e.value)
+    }
+}
+
+/// The rows as a Markdown table (estimates with their 95 % intervals over experiments).
 pub fn markdown(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| backend | preset | wall_time s | steps | floor_err | unbalanced_err | overlap_err | \
-         sigma_err | porosity | porosity_err | k0 | k0_err | szz_ks_err |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| backend | preset | G | wall_time s | steps | floor_err | overlap_err | \
+         sigma_ratio | porosity | porosity_diff | k0 | k0_diff | szz_cv | szz_cv_diff | szz_ks (p) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {:.2} | {:.0} | {:.2e} | {:.2e} | {:.2e} | {:.3} | {:.4} | {:.4} | {:.3} | {:.3} | {:.3} |\n",
+            "| {} | {} | {} | {} | {:.0} | {:.2e} | {:.2e} | {} | {} | {} | {} | {} | {} | {} | {:.3} ({:.3}) |\n",
             r.backend,
             r.preset,
-            r.wall_time,
+            r.experiments,
+            pm(&r.wall_time, 2),
             r.steps,
             r.floor_err,
-            r.unbalanced_err,
             r.overlap_err,
-            r.sigma_err,
-            r.porosity,
-            r.porosity_err,
-            r.k0,
-            r.k0_err,
-            r.szz_ks_err
+            pm(&r.sigma_ratio, 3),
+            pm(&r.porosity, 4),
+            pm(&r.porosity_diff, 4),
+            pm(&r.k0, 3),
+            pm(&r.k0_diff, 3),
+            pm(&r.szz_cv, 3),
+            pm(&r.szz_cv_diff, 3),
+            r.szz_ks,
+            r.szz_ks_p
         ));
     }
     s
 }
 
-/// The Pareto figures (`pareto_szz.svg/png`, `pareto_sigma.svg/png`): wall time per
-/// experiment (log axis) against an error, one marker per backend and preset; the rows
-/// that no other row beats on both axes are joined by the Pareto front.
+/// The Pareto figures (`pareto_porosity`, `pareto_cv`, `pareto_sigma`, each SVG + PNG):
+/// wall time per experiment (log axis) against a difference or error with its 95 % interval
+/// over experiments as a bar, one marker per backend and preset; the rows that no other row
+/// beats on both axes (by |estimate|) are joined by the Pareto front.
 pub fn pareto_figures(
     rows: &[Row],
     out: &std::path::Path,
 ) -> Result<Vec<std::path::PathBuf>, geo_plot::PlotError> {
     use geo_plot::{Figure, Layer, write_figure};
     let mut files = Vec::new();
-    /// (file stem, axis label, the error of a row)
-    type Error = (&'static str, &'static str, fn(&Row) -> f64);
-    let errors: [Error; 2] = [
+    /// (file stem, axis label, the estimate of a row, the value that means "no error")
+    type Axis = (&'static str, &'static str, fn(&Row) -> Estimate, f64);
+    let axes: [Axis; 3] = [
         (
-            "szz",
-            "KS distance of S_zz from the reference row (-)",
-            |r| r.szz_ks_err,
+            "porosity",
+            "porosity - reference porosity (-)",
+            |r| r.porosity_diff,
+            0.0,
+        ),
+        (
+            "cv",
+            "CV of S_zz at mid-depth - reference CV (-)",
+            |r| r.szz_cv_diff,
+            0.0,
         ),
         (
             "sigma",
-            "|mean sigma_zz / gamma z - 1| at mid-depth (-)",
-            |r| r.sigma_err,
+            "mean sigma_zz / gamma z at mid-depth (-)",
+            |r| r.sigma_ratio,
+            1.0,
         ),
     ];
-    for (stem, label, err) in errors {
-        let pts: Vec<(f64, f64, String)> = rows
+    for (stem, label, pick, ideal) in axes {
+        let pts: Vec<(f64, Estimate, String)> = rows
             .iter()
-            .map(|r| (r.wall_time, err(r), format!("{} {}", r.backend, r.preset)))
-            .filter(|p| p.0 > 0.0 && p.1.is_finite())
+            .map(|r| {
+                (
+                    r.wall_time.value,
+                    pick(r),
+                    format!("{} {}", r.backend, r.preset),
+                )
+            })
+            .filter(|p| p.0 > 0.0 && p.1.value.is_finite())
             .collect();
+        let err = |e: &Estimate| (e.value - ideal).abs();
         let mut front: Vec<(f64, f64)> = pts
             .iter()
             .filter(|a| {
-                !pts.iter()
-                    .any(|b| (b.0 <= a.0 && b.1 <= a.1) && (b.0 < a.0 || b.1 < a.1))
+                !pts.iter().any(|b| {
+                    (b.0 <= a.0 && err(&b.1) <= err(&a.1)) && (b.0 < a.0 || err(&b.1) < err(&a.1))
+                })
             })
-            .map(|p| (p.0, p.1))
+            .map(|p| (p.0, p.1.value))
             .collect();
         front.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut layers: Vec<Layer> = pts
             .iter()
-            .map(|(t, e, name)| Layer::Points {
-                points: vec![(*t, *e)],
+            .map(|(t, e, name)| Layer::ErrorBars {
+                points: vec![(*t, e.value, e.lo, e.hi)],
                 label: name.clone(),
             })
             .collect();
@@ -294,8 +398,9 @@ pub fn pareto_figures(
             points: front,
             label: "Pareto front".into(),
         });
+        let g = rows.first().map_or(0, |r| r.experiments);
         let fig = Figure {
-            title: format!("speed against accuracy: {stem}"),
+            title: format!("speed against accuracy ({g} packings per row, 95 % intervals)"),
             x_label: "wall time per experiment (s)".into(),
             y_label: label.into(),
             log_x: true,

@@ -597,32 +597,36 @@ fn bench_tradeoff_reports_every_backend_and_preset() {
     assert!(names.contains(&("rapier".into(), "fast".into())));
     assert!(names.contains(&("dem".into(), "accurate".into())));
     for r in rows {
+        assert_eq!(r["experiments"].as_u64(), Some(2), "{r}");
         for k in [
-            "wall_time",
             "steps",
             "floor_err",
             "unbalanced_err",
             "overlap_err",
-            "porosity_err",
-            "k0_err",
-            "szz_ks_err",
+            "szz_ks",
         ] {
             assert!(r[k].is_number(), "{k} in {r}");
         }
+        // Estimates carry their interval over the two packings.
+        for k in ["wall_time", "porosity", "k0", "szz_cv", "porosity_diff"] {
+            let e = &r[k];
+            let (v, lo, hi) = (e["value"].as_f64(), e["lo"].as_f64(), e["hi"].as_f64());
+            assert!(v.is_some() && lo.is_some() && hi.is_some(), "{k} in {r}");
+            assert!(lo <= v && v <= hi, "{k} in {r}");
+        }
         assert!(r["floor_err"].as_f64().unwrap() < 0.01, "{r}");
     }
-    // The reference row is the last: zero distance to itself.
-    assert_eq!(rows[5]["szz_ks_err"].as_f64(), Some(0.0));
+    // The reference row is the last: zero distance to itself, and no difference.
+    assert_eq!(rows[5]["szz_ks"].as_f64(), Some(0.0));
+    assert_eq!(rows[5]["porosity_diff"]["value"].as_f64(), Some(0.0));
     assert!(std::path::Path::new(&out).join("tradeoff.parquet").exists());
     // The Pareto plots, as SVG and PNG.
-    assert_eq!(v["figures"].as_array().map(Vec::len), Some(4), "{v}");
-    for f in [
-        "pareto_szz.svg",
-        "pareto_szz.png",
-        "pareto_sigma.svg",
-        "pareto_sigma.png",
-    ] {
-        assert!(std::path::Path::new(&out).join(f).exists(), "{f}");
+    assert_eq!(v["figures"].as_array().map(Vec::len), Some(6), "{v}");
+    for f in ["porosity", "cv", "sigma"] {
+        for ext in ["svg", "png"] {
+            let name = format!("pareto_{f}.{ext}");
+            assert!(std::path::Path::new(&out).join(&name).exists(), "{name}");
+        }
     }
 }
 

@@ -38,6 +38,11 @@ pub enum Layer {
         points: Vec<(f64, f64)>,
         label: String,
     },
+    /// Markers with vertical intervals: (x, y, lo, hi).
+    ErrorBars {
+        points: Vec<(f64, f64, f64, f64)>,
+        label: String,
+    },
 }
 
 /// A 2D figure: title, axis labels with units, optional log axes, layers with a legend.
@@ -92,6 +97,15 @@ impl Figure {
                         if let (Some(x), Some(y)) = (self.tx(x), self.ty(y)) {
                             xs.push(x);
                             ys.push(y);
+                        }
+                    }
+                }
+                Layer::ErrorBars { points, .. } => {
+                    for &(x, y, lo, hi) in points {
+                        if let (Some(x), Some(y)) = (self.tx(x), self.ty(y)) {
+                            xs.push(x);
+                            ys.push(y);
+                            ys.extend([self.ty(lo), self.ty(hi)].into_iter().flatten());
                         }
                     }
                 }
@@ -236,6 +250,27 @@ where
                     .label(label.as_str())
                     .legend(move |(x, y)| Circle::new((x + 8, y), 3, c.filled()));
             }
+            Layer::ErrorBars { points, label } => {
+                let c = colours[next % colours.len()];
+                next += 1;
+                let mut bars = Vec::new();
+                let mut dots = Vec::new();
+                for &(x, y, lo, hi) in points {
+                    let (Some(x), Some(y)) = (fig.tx(x), fig.ty(y)) else {
+                        continue;
+                    };
+                    dots.push((x, y));
+                    if let (Some(lo), Some(hi)) = (fig.ty(lo), fig.ty(hi)) {
+                        bars.push(PathElement::new([(x, lo), (x, hi)], c.stroke_width(1)));
+                    }
+                }
+                chart.draw_series(bars).map_err(e)?;
+                chart
+                    .draw_series(dots.into_iter().map(|p| Circle::new(p, 3, c.filled())))
+                    .map_err(e)?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 8, y), 3, c.filled()));
+            }
         }
     }
     chart
@@ -259,13 +294,20 @@ pub fn write_figure(fig: &Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError
             title: fig.title.clone(),
         });
     }
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
+    // Appended, not `with_extension`: a stem may hold dots (a row named `R@0.29`).
+    let with = |ext: &str| {
+        let mut s = stem.as_os_str().to_os_string();
+        s.push(".");
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    let svg = with("svg");
+    let png = with("png");
     let err = |p: &Path, message: String| PlotError::Draw {
         path: p.display().to_string(),
         message,
     };
-    let tmp_svg = stem.with_extension("svg.tmp");
+    let tmp_svg = with("svg.tmp");
     {
         let root = SVGBackend::new(&tmp_svg, (WIDTH, HEIGHT)).into_drawing_area();
         draw(fig, &root).map_err(|m| err(&svg, m))?;

@@ -9,9 +9,10 @@
 //!   on G - 1 degrees of freedom (Cameron and Miller, "A practitioner's guide to
 //!   cluster-robust inference", J. Human Resources 50, 2015, sec. II-III); with equal cluster
 //!   sizes this is the t interval of the experiment means, exact for normal data;
-//! - any other statistic (quantiles, tail probabilities, CV) gets a percentile bootstrap that
-//!   resamples whole experiments (Davison and Hinkley, "Bootstrap methods and their
-//!   application", 1997, sec. 3.8);
+//! - any other statistic (quantiles, tail probabilities, CV) gets a BCa bootstrap interval
+//!   that resamples whole experiments (Davison and Hinkley, "Bootstrap methods and their
+//!   application", 1997, sec. 3.8 and 5.3), with the jackknife over experiments for its
+//!   acceleration;
 //! - two ensembles are compared by permuting whole experiments between them (Good,
 //!   "Permutation tests", 2000): exact in level whatever the within-experiment dependence;
 //! - the **effective sample size** is `s^2 / V`, the number of independent samples that
@@ -232,15 +233,73 @@ pub fn bootstrap_many(
             r.push(v);
         }
     }
+    // Jackknife over experiments (each left out once) for BCa's acceleration.
+    let g = data.groups.len();
+    let mut jack = vec![Vec::with_capacity(g); values.len()];
+    for leave in 0..g {
+        buf.clear();
+        for (k, grp) in data.groups.iter().enumerate() {
+            if k != leave {
+                buf.extend_from_slice(grp);
+            }
+        }
+        for (j, v) in jack.iter_mut().zip(stats(&buf)) {
+            j.push(v);
+        }
+    }
     Ok(values
         .iter()
         .zip(reps)
-        .map(|(&v, r)| percentile_interval(r, v, opt.level))
+        .zip(jack)
+        .map(|((&v, r), j)| bca_interval(r, &j, v, opt.level))
         .collect())
 }
 
-/// `stat(a) - stat(b)` with the interval of independent experiment-level bootstraps of the
-/// two ensembles.
+/// The bias-corrected and accelerated (BCa) percentile interval (Efron, JASA 82, 1987;
+/// Davison and Hinkley sec. 5.3.2) from the bootstrap replicates `reps` and the jackknife
+/// values `jack` (one per experiment left out): second-order accurate where the plain
+/// percentile interval under-covers a skewed statistic from a few dozen experiments.
+fn bca_interval(mut reps: Vec<f64>, jack: &[f64], value: f64, level: f64) -> Estimate {
+    use statrs::distribution::Normal;
+    reps.retain(|v| v.is_finite());
+    let jack: Vec<f64> = jack.iter().copied().filter(|v| v.is_finite()).collect();
+    let Ok(n) = Normal::new(0.0, 1.0) else {
+        return percentile_interval(reps, value, level);
+    };
+    if reps.is_empty() || jack.len() < 2 || !value.is_finite() {
+        return percentile_interval(reps, value, level);
+    }
+    reps.sort_by(f64::total_cmp);
+    let b = reps.len() as f64;
+    let below = reps.iter().filter(|&&r| r < value).count() as f64;
+    let ties = reps.iter().filter(|&&r| r == value).count() as f64;
+    let p0 = ((below + 0.5 * ties) / b).clamp(0.5 / b, 1.0 - 0.5 / b);
+    let z0 = n.inverse_cdf(p0);
+    let mj = jack.iter().sum::<f64>() / jack.len() as f64;
+    let (s2, s3) = jack.iter().fold((0.0, 0.0), |(a, c), &v| {
+        let d = mj - v;
+        (a + d * d, c + d * d * d)
+    });
+    let acc = if s2 > 0.0 {
+        s3 / (6.0 * s2.powf(1.5))
+    } else {
+        0.0
+    };
+    let at = |alpha: f64| {
+        let z = n.inverse_cdf(alpha);
+        let q = n.cdf(z0 + (z0 + z) / (1.0 - acc * (z0 + z)));
+        quantile_sorted(&reps, if q.is_finite() { q } else { alpha })
+    };
+    let a = 0.5 * (1.0 - level);
+    Estimate {
+        value,
+        lo: at(a),
+        hi: at(1.0 - a),
+    }
+}
+
+/// `stat(a) - stat(b)` with the percentile interval of independent experiment-level
+/// bootstraps of the two ensembles.
 pub fn bootstrap_difference(
     a: &Clustered,
     b: &Clustered,

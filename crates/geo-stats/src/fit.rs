@@ -440,7 +440,7 @@ pub fn chi_square(x: &[f64], model: &Model) -> (f64, usize, f64) {
     (stat, dof, p)
 }
 
-/// Exponential fit of a positive sample (eq. 2 of paper.md): a shortcut for the common case.
+/// Exponential fit of a positive sample (eq. 2 of the study): a shortcut for the common case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExponentialFit {
     pub n: usize,

@@ -1,4 +1,4 @@
-//! Reliability of a structure loaded by N grains (paper.md, sec. 5).
+//! Reliability of a structure loaded by N grains (the study's sec. 5).
 //!
 //! A structure of width B touched by N = B / D particles carries the sum of N independent
 //! extensive stresses, each exponential with the same mean mu (eq. 2). The sum is

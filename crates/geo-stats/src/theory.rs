@@ -1,6 +1,6 @@
 //! Continuum solutions the samples are compared with.
 //!
-//! Frame of `../shared/DESIGN.md`: x horizontal, stresses compression positive; `depth` is
+//! Frame of `docs/conventions.md`: x horizontal, stresses compression positive; `depth` is
 //! measured downwards from the surface. The shear component is given in the project's
 //! frame, z **upward**: a reflection z -> -z flips the sign of sigma_xz, so under a strip load
 //! the shear right of the strip is negative here (it is positive in the depth-down frame of
@@ -25,7 +25,7 @@ impl std::ops::Add for Stress2 {
     }
 }
 
-/// Principal stresses and the indicators of paper.md section 3.1.
+/// Principal stresses and the indicators of the study's section 3.1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Principal {
     /// Major and minor principal stresses, Pa.
@@ -61,7 +61,7 @@ impl Stress2 {
     }
 }
 
-/// Gravity, eqs. 3-5 of paper.md: sigma_zz = gamma depth, sigma_xx = K0 sigma_zz,
+/// Gravity, eqs. 3-5 of the study: sigma_zz = gamma depth, sigma_xx = K0 sigma_zz,
 /// sigma_xz = 0, with gamma the unit weight (N/m^3) and K0 the at-rest coefficient.
 pub fn gravity(gamma: f64, depth: f64, k0: f64) -> Stress2 {
     let szz = gamma * depth;
@@ -78,7 +78,7 @@ pub fn unit_weight(porosity: f64, density: f64, g: f64) -> f64 {
 }
 
 /// A uniform vertical pressure `p` (Pa) on the surface strip [x1, x2] (m), at (x, depth):
-/// eqs. 6-8 of paper.md with theta_k = atan((x - X_k) / depth). Eq. 8 as printed has a typo
+/// eqs. 6-8 of the study with theta_k = atan((x - X_k) / depth). Eq. 8 as printed has a typo
 /// (a sum of squared cosines); integrating the line-load kernel gives
 /// `sigma_xz = p / pi (cos^2 theta_2 - cos^2 theta_1)` in the depth-down frame, negated here
 /// for z upward. Verified against numerical integration of [`line_load`] in the tests.

@@ -5,7 +5,7 @@
 //! The data are seeded, so the counts are the same on every run; the bounds leave about
 //! three binomial standard errors (0.7 % at 1000 replications) to the true coverage.
 
-use geo_stats::cluster::{Clustered, Resampling, bootstrap, exceed_mean};
+use geo_stats::cluster::{Clustered, Resampling, bootstrap};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -58,13 +58,15 @@ fn naive_mean_interval_under_covers_and_the_cluster_one_covers() {
         naive as f64 / REPLICATIONS as f64,
         cluster as f64 / REPLICATIONS as f64,
     );
+    eprintln!("mean: naive coverage {naive}, experiment-level {cluster}");
     // Design effect 1 + (m - 1) icc = 6.4: the naive interval is 2.5x too narrow.
     assert!(naive < 0.85, "naive coverage {naive}");
     assert!((cluster - 0.95).abs() <= 0.02, "cluster coverage {cluster}");
 }
 
-/// P(X > 2 E[X]) for X = E exp(u - s^2/2), E ~ Exp(1), u ~ N(0, s^2) (so E[X] = 1):
-/// the mean over u of exp(-2 exp(s^2/2 - u)), by the midpoint rule over +-8 s.
+/// P(X > 2) for X = E exp(u - s^2/2), E ~ Exp(1), u ~ N(0, s^2) (so E[X] = 1, and this is
+/// P(X > 2 E[X])): the mean over u of exp(-2 exp(s^2/2 - u)), by the midpoint rule over
+/// +-8 s.
 fn tail_truth(s: f64) -> f64 {
     let k = 20_000;
     let (lo, hi) = (-8.0 * s, 8.0 * s);
@@ -76,6 +78,13 @@ fn tail_truth(s: f64) -> f64 {
             pdf * (-2.0 * (0.5 * s * s - u).exp()).exp() * h
         })
         .sum()
+}
+
+/// The fraction of samples above a fixed threshold (a tail probability at a known design
+/// load). Against the sample's own mean instead the experiments' common scale cancels, and
+/// the naive interval is not too narrow.
+fn above(x: &[f64], t: f64) -> f64 {
+    x.iter().filter(|&&v| v > t).count() as f64 / x.len() as f64
 }
 
 #[test]
@@ -98,20 +107,17 @@ fn tail_probability_bootstrap_over_experiments_covers() {
                 .collect(),
         };
         let x = d.pooled();
-        let p = exceed_mean(&x, 2.0);
+        let p = above(&x, 2.0);
         let h = 1.96 * (p * (1.0 - p) / x.len() as f64).sqrt();
         if (p - truth).abs() <= h {
             naive += 1;
         }
         let opt = Resampling {
-            reps: 399,
+            reps: 999,
             seed: r as u64,
             level: 0.95,
         };
-        if bootstrap(&d, &|v| exceed_mean(v, 2.0), opt)
-            .unwrap()
-            .holds(truth)
-        {
+        if bootstrap(&d, &|v| above(v, 2.0), opt).unwrap().holds(truth) {
             cluster += 1;
         }
     }
@@ -119,6 +125,7 @@ fn tail_probability_bootstrap_over_experiments_covers() {
         naive as f64 / REPLICATIONS as f64,
         cluster as f64 / REPLICATIONS as f64,
     );
+    eprintln!("P(S > 2 E[S]) = {truth:.4}: naive coverage {naive}, experiment-level {cluster}");
     assert!(naive < 0.90, "naive coverage {naive}");
     assert!((cluster - 0.95).abs() <= 0.02, "cluster coverage {cluster}");
 }

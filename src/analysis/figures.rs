@@ -4,7 +4,7 @@
 //!   axis, where an exponential is a straight line (the study's Figs. 2 and 4);
 //! - `POINT_szz_qq` / `POINT_sxx_qq`: sample quantiles against the exponential's;
 //! - `POINT_k0`: the ratio S_xx / S_zz of each sample against eq. 9's density
-//!   mu / (mu + K)^2, with mu fitted (it is the median: NOTES.md).
+//!   mu / (mu + K)^2, with mu fitted (it is the median: docs/conventions.md).
 //!
 //! Histograms and Q-Q points come from `geo_stats::tables`, fits from `geo_stats::fit`:
 //! this module only turns them into `geo_plot::Figure`s.
@@ -16,66 +16,12 @@ use geo_stats::fit::{Family, Model};
 use geo_stats::tables::{pdf_table, qq_table};
 use polars::prelude::DataFrame;
 
-/// Why a figure could not be made.
-#[derive(Debug, thiserror::Error)]
-pub enum ReportError {
-    #[error("samples table: {0}")]
-    Table(String),
-    #[error(transparent)]
-    Stats(geo_stats::StatsError),
-    #[error(transparent)]
-    Plot(#[from] geo_plot::PlotError),
-    #[error(transparent)]
-    Io(#[from] geo_io::IoError),
-}
+use super::correlation::RowCorrelation;
+use super::samples::{ReportError, by_point};
 
 /// Column `name` of an in-memory table (`table` names it in the error).
 fn column(df: &DataFrame, name: &str) -> Result<Vec<f64>, ReportError> {
     Ok(geo_io::column_f64(df, name, Path::new("table"))?)
-}
-
-/// What the samples of an ensemble are grouped by: in Case 1 the rows of a point set pool
-/// their points (the field is horizontally homogeneous), under a footing every point is its
-/// own group.
-pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
-    if !footing && samples.column("row").is_ok() {
-        "row"
-    } else {
-        "point"
-    }
-}
-
-/// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
-/// per value of column `key` (`point` or `row`), in name order.
-pub fn by_point(
-    samples: &DataFrame,
-    key: &str,
-    comp: &str,
-) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
-    let points: Vec<String> = samples
-        .column(key)
-        .map_err(|_| ReportError::Table(format!("samples has no column {key:?}")))?
-        .str()
-        .map_err(|e| ReportError::Table(e.to_string()))?
-        .iter()
-        .map(|v| v.unwrap_or("").to_string())
-        .collect();
-    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
-    let mut names = points.clone();
-    names.sort();
-    names.dedup();
-    Ok(names
-        .into_iter()
-        .map(|name| {
-            let v = values
-                .iter()
-                .zip(&points)
-                .filter(|(x, p)| **p == name && x.is_finite())
-                .map(|(x, _)| *x)
-                .collect();
-            (name, v)
-        })
-        .collect())
 }
 
 /// The histogram table's bars (lo, hi, density).
@@ -217,10 +163,7 @@ fn k0_figure(
 }
 
 /// `POINT_correlation`: rho of sigma_zz against the horizontal separation.
-pub fn correlation_figure(
-    c: &crate::report::RowCorrelation,
-    out: &Path,
-) -> Result<Vec<PathBuf>, ReportError> {
+pub fn correlation_figure(c: &RowCorrelation, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let pts: Vec<(f64, f64)> = std::iter::once((0.0, 1.0))
         .chain(
             c.table

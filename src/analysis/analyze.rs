@@ -1,0 +1,122 @@
+//! `mesogeo analyze`: an ensemble folder compared with theory, with its tables, report and
+//! figures written into a report folder.
+
+use std::path::{Path, PathBuf};
+
+use geo_sim::SceneConfig;
+use geo_stats::compare::{CompareParams, FootingParams, Row, comparison_frame, comparison_rows};
+use geo_stats::fit::FitOptions;
+
+use super::AnalysisError;
+use super::{correlation, figures, report, samples};
+
+/// What an analysis produced.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    pub experiments: usize,
+    pub rows: Vec<Row>,
+    /// The report folder and the figures written there (SVG and PNG).
+    pub out: PathBuf,
+    pub figures: Vec<PathBuf>,
+}
+
+/// The scene of the ensemble below `dir`: every part must hold the same one, seeds aside.
+fn one_scene(dir: &Path) -> Result<SceneConfig, AnalysisError> {
+    let scenes = geo_io::find_parts(dir, "scene.toml")?;
+    let Some(first) = scenes.first() else {
+        return Err(AnalysisError::Table(format!(
+            "{}: no scene.toml below this folder (is it a mesogeo output?)",
+            dir.display()
+        )));
+    };
+    let cfg = SceneConfig::load(first, &[])?;
+    for s in &scenes[1..] {
+        let (mut x, mut y) = (cfg.clone(), SceneConfig::load(s, &[])?);
+        x.scene.seed = 0;
+        y.scene.seed = 0;
+        if x != y {
+            return Err(AnalysisError::Table(format!(
+                "{} and {} hold different scenes: analyze one ensemble at a time",
+                first.display(),
+                s.display()
+            )));
+        }
+    }
+    Ok(cfg)
+}
+
+/// Reads the ensemble below `dir` and writes into `out`: `comparison.parquet`,
+/// `packing.parquet`, `correlation.parquet`, `report.md` and the figures; `bootstrap`
+/// parametric-bootstrap replicates for the fits' p-values.
+pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, AnalysisError> {
+    let cfg = one_scene(dir)?;
+    let samples_df = geo_io::read_parts(dir, "samples.parquet")?;
+    let summary = geo_io::read_parts(dir, "summary.parquet")?;
+    let rows = comparison_rows(
+        &samples_df,
+        &summary,
+        &CompareParams {
+            density: cfg.particles.density,
+            g: cfg.gravity.g,
+            diameter: cfg.particles.diameter,
+            fit: FitOptions {
+                level: 0.95,
+                bootstrap,
+                seed: 1,
+            },
+            footing: cfg.footing.as_ref().map(|f| FootingParams {
+                x: f.x,
+                width: f.width,
+            }),
+        },
+    )
+    .map_err(|e| AnalysisError::Table(format!("{}: {e}", dir.display())))?;
+    let mut df = comparison_frame(&rows)?;
+    std::fs::create_dir_all(out).map_err(|source| geo_io::IoError::File {
+        path: out.display().to_string(),
+        source,
+    })?;
+    let key = samples::group_key(&samples_df, cfg.footing.is_some());
+    let mut figs = figures::report_figures(&samples_df, key, out)?;
+    let stats = report::packing_stats(&summary);
+    // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
+    // per-disk stresses (an ensemble may have skipped them: `[output] tables`).
+    let has_stress = !geo_io::find_parts(dir, "stress.parquet")?.is_empty();
+    let corr = if cfg.footing.is_none() && has_stress {
+        let stress = geo_io::read_parts(dir, "stress.parquet")?;
+        let mut points: Vec<(String, f64)> = cfg
+            .control_points
+            .iter()
+            .map(|c| (c.name.clone(), c.depth))
+            .collect();
+        for r in &cfg.control_rows {
+            points.extend(r.depths.iter().map(|z| (format!("{}@{z}", r.name), *z)));
+        }
+        let d = cfg.particles.diameter;
+        let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * cfg.domain.width);
+        correlation::row_correlations(&stress, &points, d, cfg.domain.width, margin)?
+    } else {
+        Vec::new()
+    };
+    for c in &corr {
+        figs.extend(figures::correlation_figure(c, out)?);
+    }
+    let twice = report::exceed_twice(&samples_df, key)?;
+    let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figs);
+    geo_io::write_parquet_atomic(
+        &mut report::packing_frame(&stats)?,
+        &out.join("packing.parquet"),
+    )?;
+    geo_io::write_parquet_atomic(
+        &mut correlation::correlation_frame(&corr)?,
+        &out.join("correlation.parquet"),
+    )?;
+    geo_io::write_text_atomic(&out.join("report.md"), &md)?;
+    geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
+    Ok(Analysis {
+        experiments: summary.height(),
+        rows,
+        out: out.to_path_buf(),
+        figures: figs,
+    })
+}

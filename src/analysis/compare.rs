@@ -1,0 +1,662 @@
+//! Several ensembles of one Case 1 scene side by side (`mesogeo compare`): per row of
+//! control points and per ensemble, the packing and stress statistics with experiment-level
+//! intervals, each ensemble's difference from a reference ensemble with its interval, and
+//! permutation tests of the whole distributions that shuffle whole experiments.
+//!
+//! The statistics (all with 95 % intervals over experiments, `geo_stats::cluster`):
+//! - per ensemble: porosity, coordination, rattler fraction, wall time per pour (one value
+//!   per experiment: t intervals);
+//! - per row (depth z) and ensemble: sigma_zz / (gamma z) with each experiment's regression
+//!   gamma (eq. 3), the slab K0 at z (the depth profile's slab nearest z), and for S_zz and
+//!   S_xx the mean, CV, quantiles 0.5 / 0.9 / 0.99, P(S > 2 mean), P(S > 3 mean);
+//! - against the reference: differences (cluster-robust for means, independent experiment
+//!   bootstraps otherwise) and two permutation tests per component: the KS distance of the
+//!   raw samples and of the samples over their own ensemble's mean (the shape).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use geo_sim::SceneConfig;
+use geo_stats::cluster::{
+    Clustered, DISTRIBUTION, Estimate, Resampling, bootstrap_difference_many, bootstrap_many,
+    distribution, ks_distance, ks_distance_scaled, mean_difference, permutation_test,
+};
+use polars::prelude::*;
+
+use crate::analysis::AnalysisError;
+
+/// One ensemble folder, read.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    pub label: String,
+    pub dir: PathBuf,
+    pub scene: SceneConfig,
+    pub samples: DataFrame,
+    pub summary: DataFrame,
+    pub profile: Option<DataFrame>,
+}
+
+fn strings(df: &DataFrame, name: &str, what: &str) -> Result<Vec<String>, AnalysisError> {
+    let c = df
+        .column(name)
+        .map_err(|_| AnalysisError::Table(format!("{what} has no column {name:?}")))?;
+    let ca = c
+        .str()
+        .map_err(|e| AnalysisError::Table(format!("{what}.{name}: {e}")))?;
+    Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
+
+fn f64s(df: &DataFrame, name: &str, what: &str) -> Result<Vec<f64>, AnalysisError> {
+    Ok(geo_io::column_f64(df, name, Path::new(what))?)
+}
+
+fn experiments(df: &DataFrame, what: &str) -> Result<Vec<u64>, AnalysisError> {
+    Ok(f64s(df, "experiment", what)?
+        .into_iter()
+        .map(|v| v as u64)
+        .collect())
+}
+
+impl Ensemble {
+    /// Reads the scene, samples, summaries and (if written) depth profiles below `dir`.
+    pub fn read(dir: &Path) -> Result<Self, AnalysisError> {
+        let scenes = geo_io::find_parts(dir, "scene.toml")?;
+        let first = scenes.first().ok_or_else(|| {
+            AnalysisError::Table(format!(
+                "{}: no scene.toml below this folder (is it a mesogeo ensemble?)",
+                dir.display()
+            ))
+        })?;
+        let scene = SceneConfig::load(first, &[])?;
+        if scene.footing.is_some() {
+            return Err(AnalysisError::Table(format!(
+                "{}: a footing scene; compare pools the rows of Case 1 scenes",
+                dir.display()
+            )));
+        }
+        let samples = geo_io::read_parts(dir, "samples.parquet")?;
+        let summary = geo_io::read_parts(dir, "summary.parquet")?;
+        let profile = if geo_io::find_parts(dir, "profile.parquet")?.is_empty() {
+            None
+        } else {
+            Some(geo_io::read_parts(dir, "profile.parquet")?)
+        };
+        let backend = strings(&summary, "backend", "summary")?;
+        let preset = strings(&summary, "preset", "summary")?;
+        let label = format!(
+            "{} {}",
+            backend.first().map_or("?", String::as_str),
+            preset.first().map_or("?", String::as_str)
+        );
+        Ok(Self {
+            label,
+            dir: dir.to_path_buf(),
+            scene,
+            samples,
+            summary,
+            profile,
+        })
+    }
+}
+
+/// One statistic of one ensemble (at one row, or of the packing when `row` is empty), with
+/// its difference from the reference ensemble (NaN for the reference itself).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StatRow {
+    pub ensemble: String,
+    pub row: String,
+    pub depth: f64,
+    /// `porosity`, `szz_q90`, `szz_over_gamma_z`, ...
+    pub statistic: String,
+    pub estimate: Estimate,
+    pub difference: Estimate,
+    pub experiments: usize,
+    pub samples: usize,
+    pub effective_size: f64,
+}
+
+/// The permutation tests of one row and component against the reference.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TestRow {
+    pub ensemble: String,
+    pub reference: String,
+    pub row: String,
+    pub component: String,
+    pub ks: f64,
+    pub p_value: f64,
+    pub ks_shape: f64,
+    pub p_value_shape: f64,
+    pub permutations: usize,
+}
+
+/// The whole comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    pub labels: Vec<String>,
+    pub reference: String,
+    pub stats: Vec<StatRow>,
+    pub tests: Vec<TestRow>,
+    /// Per row: (row, depth), and per ensemble the S_zz and S_xx samples over their mean,
+    /// for the figures.
+    pub rows: Vec<(String, f64)>,
+    pub scaled: Vec<Vec<[Vec<f64>; 2]>>,
+}
+
+/// The samples of one row of one ensemble.
+struct RowSamples {
+    szz: Clustered,
+    sxx: Clustered,
+    ratio: Clustered,
+    k0: Clustered,
+}
+
+/// Each sample's row: the `row` column, or the point's name in samples written without one.
+fn row_labels(e: &Ensemble) -> Result<Vec<String>, AnalysisError> {
+    strings(&e.samples, "row", "samples").or_else(|_| strings(&e.samples, "point", "samples"))
+}
+
+/// The rows (`row` column) of an ensemble's samples with their depths, in depth order.
+fn rows_of(e: &Ensemble) -> Result<Vec<(String, f64)>, AnalysisError> {
+    let row = row_labels(e)?;
+    let depth = f64s(&e.samples, "depth", "samples")?;
+    let mut out: Vec<(String, f64)> = Vec::new();
+    for (r, d) in row.iter().zip(&depth) {
+        if !out.iter().any(|(n, _)| n == r) {
+            out.push((r.clone(), *d));
+        }
+    }
+    out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(out)
+}
+
+/// The samples of `e` at `depth`: its row at that depth (rows of different ensembles are
+/// matched by depth, so the study's single point C pairs with a row at C's depth).
+fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
+    let what = "samples";
+    let row = rows_of(e)?
+        .into_iter()
+        .find(|(_, d)| (d - depth).abs() < 1e-9)
+        .map(|(r, _)| r)
+        .unwrap_or_default();
+    let row = row.as_str();
+    let rows = row_labels(e)?;
+    let ex = experiments(&e.samples, what)?;
+    let (szz, sxx, area, z) = (
+        f64s(&e.samples, "szz", what)?,
+        f64s(&e.samples, "sxx", what)?,
+        f64s(&e.samples, "control_area", what)?,
+        f64s(&e.samples, "depth", what)?,
+    );
+    // gamma of each experiment: its gravity regression, else (1 - n) rho_s g.
+    let sx = experiments(&e.summary, "summary")?;
+    let gamma = f64s(&e.summary, "gamma", "summary")?;
+    let porosity = f64s(&e.summary, "porosity", "summary")?;
+    let p = &e.scene.particles;
+    let g_of = |x: u64| {
+        sx.iter().position(|&s| s == x).map_or(f64::NAN, |k| {
+            if gamma[k].is_finite() {
+                gamma[k]
+            } else {
+                geo_stats::theory::unit_weight(porosity[k], p.density, e.scene.gravity.g)
+            }
+        })
+    };
+    let idx: Vec<usize> = (0..rows.len()).filter(|&k| rows[k] == row).collect();
+    let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+    let exs: Vec<u64> = idx.iter().map(|&k| ex[k]).collect();
+    let ratio: Vec<f64> = idx
+        .iter()
+        .map(|&k| szz[k] / area[k] / (g_of(ex[k]) * z[k]))
+        .collect();
+    // Slab K0 at the row's depth: the profile's slab whose middle is nearest.
+    let k0 = match &e.profile {
+        None => Clustered::default(),
+        Some(pr) => {
+            let (pe, pd, pk) = (
+                experiments(pr, "profile")?,
+                f64s(pr, "depth", "profile")?,
+                f64s(pr, "k0", "profile")?,
+            );
+            let mut best: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
+            for k in 0..pe.len() {
+                let dist = (pd[k] - depth).abs();
+                let b = best.entry(pe[k]).or_insert((f64::INFINITY, f64::NAN));
+                if dist < b.0 {
+                    *b = (dist, pk[k]);
+                }
+            }
+            let (xs, vs): (Vec<u64>, Vec<f64>) = best.into_iter().map(|(x, (_, v))| (x, v)).unzip();
+            Clustered::new(&vs, &xs)
+        }
+    };
+    Ok(RowSamples {
+        szz: Clustered::new(&pick(&szz), &exs),
+        sxx: Clustered::new(&pick(&sxx), &exs),
+        ratio: Clustered::new(&ratio, &exs),
+        k0,
+    })
+}
+
+/// One value per experiment from the summary.
+fn per_experiment(e: &Ensemble, column: &str) -> Result<Clustered, AnalysisError> {
+    let v = f64s(&e.summary, column, "summary")?;
+    Ok(Clustered::new(&v, &experiments(&e.summary, "summary")?))
+}
+
+fn nan_estimate() -> Estimate {
+    Estimate {
+        value: f64::NAN,
+        lo: f64::NAN,
+        hi: f64::NAN,
+    }
+}
+
+/// Compares `ensembles` with `ensembles[reference]`.
+pub fn compare(
+    ensembles: &[Ensemble],
+    reference: usize,
+    opt: Resampling,
+) -> Result<Comparison, AnalysisError> {
+    let refe = ensembles
+        .get(reference)
+        .ok_or_else(|| AnalysisError::Table("no reference ensemble".into()))?;
+    let mut labels: Vec<String> = Vec::new();
+    for e in ensembles {
+        let mut l = e.label.clone();
+        let mut k = 2;
+        while labels.contains(&l) {
+            l = format!("{} ({k})", e.label);
+            k += 1;
+        }
+        labels.push(l);
+    }
+    let mut stats = Vec::new();
+    let mut tests = Vec::new();
+    let stat_row = |i: usize, row: &str, depth: f64, name: String, c: &Clustered| StatRow {
+        ensemble: labels[i].clone(),
+        row: row.into(),
+        depth,
+        statistic: name,
+        estimate: c.mean_interval(opt.level),
+        difference: nan_estimate(),
+        experiments: c.experiments(),
+        samples: c.samples(),
+        effective_size: c.effective_size(),
+    };
+    // The packing: one value per experiment.
+    for col in [
+        "porosity",
+        "coordination",
+        "rattler_fraction",
+        "k0",
+        "wall_time",
+    ] {
+        let r = per_experiment(refe, col)?;
+        for (i, e) in ensembles.iter().enumerate() {
+            let c = per_experiment(e, col)?;
+            let mut s = stat_row(i, "", f64::NAN, col.to_string(), &c);
+            if i != reference {
+                s.difference = mean_difference(&c, &r, opt.level);
+            }
+            stats.push(s);
+        }
+    }
+    let rows = rows_of(refe)?;
+    let mut scaled = Vec::new();
+    for (row, depth) in &rows {
+        let r = row_samples(refe, *depth)?;
+        let mut per_ensemble = Vec::new();
+        for (i, e) in ensembles.iter().enumerate() {
+            let s = row_samples(e, *depth)?;
+            if s.szz.experiments() == 0 {
+                per_ensemble.push([Vec::new(), Vec::new()]);
+                continue;
+            }
+            for (name, c, rc) in [
+                ("szz_over_gamma_z", &s.ratio, &r.ratio),
+                ("k0_slab", &s.k0, &r.k0),
+            ] {
+                if c.experiments() == 0 {
+                    continue;
+                }
+                let mut st = stat_row(i, row, *depth, name.into(), c);
+                if i != reference && rc.experiments() > 1 {
+                    st.difference = mean_difference(c, rc, opt.level);
+                }
+                stats.push(st);
+            }
+            let mut figs: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+            for (k, (comp, c, rc)) in [("szz", &s.szz, &r.szz), ("sxx", &s.sxx, &r.sxx)]
+                .into_iter()
+                .enumerate()
+            {
+                let est = bootstrap_many(c, &distribution, opt)?;
+                let diff = if i != reference {
+                    Some(bootstrap_difference_many(c, rc, &distribution, opt)?)
+                } else {
+                    None
+                };
+                for (j, name) in DISTRIBUTION.iter().enumerate() {
+                    let mut st = stat_row(i, row, *depth, format!("{comp}_{name}"), c);
+                    st.estimate = if j == 0 {
+                        c.mean_interval(opt.level)
+                    } else {
+                        est[j]
+                    };
+                    if let Some(d) = &diff {
+                        st.difference = if j == 0 {
+                            mean_difference(c, rc, opt.level)
+                        } else {
+                            d[j]
+                        };
+                    }
+                    stats.push(st);
+                }
+                if i != reference {
+                    let (ks, p) = permutation_test(c, rc, &ks_distance, opt)?;
+                    let (kss, ps) = permutation_test(c, rc, &ks_distance_scaled, opt)?;
+                    tests.push(TestRow {
+                        ensemble: labels[i].clone(),
+                        reference: labels[reference].clone(),
+                        row: row.clone(),
+                        component: comp.into(),
+                        ks,
+                        p_value: p,
+                        ks_shape: kss,
+                        p_value_shape: ps,
+                        permutations: opt.reps,
+                    });
+                }
+                let pooled = c.pooled();
+                let m = geo_stats::cluster::mean(&pooled);
+                figs[k] = pooled.iter().map(|v| v / m).collect();
+            }
+            per_ensemble.push(figs);
+        }
+        scaled.push(per_ensemble);
+    }
+    Ok(Comparison {
+        reference: labels[reference].clone(),
+        labels,
+        stats,
+        tests,
+        rows,
+        scaled,
+    })
+}
+
+/// `compare.parquet`: one row per ensemble, row and statistic.
+pub fn stats_frame(c: &Comparison) -> Result<DataFrame, AnalysisError> {
+    let s = &c.stats;
+    let f = |name: &str, g: &dyn Fn(&StatRow) -> f64| {
+        Column::from(Series::new(
+            name.into(),
+            s.iter().map(g).collect::<Vec<f64>>(),
+        ))
+    };
+    let t = |name: &str, g: &dyn Fn(&StatRow) -> &str| {
+        Column::from(Series::new(
+            name.into(),
+            s.iter().map(g).collect::<Vec<&str>>(),
+        ))
+    };
+    let u = |name: &str, g: &dyn Fn(&StatRow) -> u64| {
+        Column::from(Series::new(
+            name.into(),
+            s.iter().map(g).collect::<Vec<u64>>(),
+        ))
+    };
+    let cols = vec![
+        t("ensemble", &|r| &r.ensemble),
+        t("row", &|r| &r.row),
+        f("depth", &|r| r.depth),
+        t("statistic", &|r| &r.statistic),
+        f("value", &|r| r.estimate.value),
+        f("lo", &|r| r.estimate.lo),
+        f("hi", &|r| r.estimate.hi),
+        f("difference", &|r| r.difference.value),
+        f("difference_lo", &|r| r.difference.lo),
+        f("difference_hi", &|r| r.difference.hi),
+        u("experiments", &|r| r.experiments as u64),
+        u("samples", &|r| r.samples as u64),
+        f("effective_size", &|r| r.effective_size),
+    ];
+    DataFrame::new(s.len(), cols).map_err(|e| AnalysisError::Table(e.to_string()))
+}
+
+/// `compare_tests.parquet`: one row per ensemble, row and component.
+pub fn tests_frame(c: &Comparison) -> Result<DataFrame, AnalysisError> {
+    let s = &c.tests;
+    let f = |name: &str, g: &dyn Fn(&TestRow) -> f64| {
+        Column::from(Series::new(
+            name.into(),
+            s.iter().map(g).collect::<Vec<f64>>(),
+        ))
+    };
+    let t = |name: &str, g: &dyn Fn(&TestRow) -> &str| {
+        Column::from(Series::new(
+            name.into(),
+            s.iter().map(g).collect::<Vec<&str>>(),
+        ))
+    };
+    let cols = vec![
+        t("ensemble", &|r| &r.ensemble),
+        t("reference", &|r| &r.reference),
+        t("row", &|r| &r.row),
+        t("component", &|r| &r.component),
+        f("ks", &|r| r.ks),
+        f("p_value", &|r| r.p_value),
+        f("ks_shape", &|r| r.ks_shape),
+        f("p_value_shape", &|r| r.p_value_shape),
+        Column::from(Series::new(
+            "permutations".into(),
+            s.iter()
+                .map(|r| r.permutations as u64)
+                .collect::<Vec<u64>>(),
+        )),
+    ];
+    DataFrame::new(s.len(), cols).map_err(|e| AnalysisError::Table(e.to_string()))
+}
+
+/// A number with its interval, to 3 significant digits.
+fn est(e: &Estimate) -> String {
+    if !e.value.is_finite() {
+        return "-".into();
+    }
+    format!("{} [{}, {}]", g3(e.value), g3(e.lo), g3(e.hi))
+}
+
+fn g3(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        format!("{v:.2e}")
+    } else {
+        let digits = if a == 0.0 {
+            3
+        } else {
+            (2 - a.log10().floor() as i32).max(0) as usize
+        };
+        format!("{v:.digits$}")
+    }
+}
+
+/// The markdown tables: packing, then per statistic a table of rows x ensembles (value
+/// [interval], and the difference from the reference), then the permutation tests.
+pub fn markdown(c: &Comparison) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Reference: **{}**. Every interval is 95 % over experiments (cluster-robust t for \
+         means, experiment-level percentile bootstrap otherwise); a difference is the \
+         ensemble's minus the reference's.\n",
+        c.reference
+    );
+    let cell = |ens: &str, row: &str, stat: &str| {
+        c.stats
+            .iter()
+            .find(|r| r.ensemble == ens && r.row == row && r.statistic == stat)
+    };
+    let header = |s: &mut String, first: &str| {
+        let _ = write!(s, "| {first} |");
+        for l in &c.labels {
+            let _ = write!(s, " {l} |");
+        }
+        let _ = writeln!(s);
+        let _ = writeln!(s, "|---|{}", "---|".repeat(c.labels.len()));
+    };
+    let _ = writeln!(s, "## Packing (one value per experiment)\n");
+    header(&mut s, "statistic");
+    for stat in [
+        "porosity",
+        "coordination",
+        "rattler_fraction",
+        "k0",
+        "wall_time",
+    ] {
+        let _ = write!(s, "| {stat} |");
+        for l in &c.labels {
+            let txt = cell(l, "", stat).map_or("-".to_string(), |r| {
+                let d = if r.difference.value.is_finite() {
+                    format!("<br>diff {}", est(&r.difference))
+                } else {
+                    String::new()
+                };
+                format!("{} (G = {}){d}", est(&r.estimate), r.experiments)
+            });
+            let _ = write!(s, " {txt} |");
+        }
+        let _ = writeln!(s);
+    }
+    let mut names: Vec<String> = vec!["szz_over_gamma_z".into(), "k0_slab".into()];
+    for comp in ["szz", "sxx"] {
+        names.extend(DISTRIBUTION.iter().map(|n| format!("{comp}_{n}")));
+    }
+    for stat in &names {
+        let _ = writeln!(s, "\n## {stat}\n");
+        header(&mut s, "row (depth m)");
+        for (row, depth) in &c.rows {
+            let _ = write!(s, "| {row} ({depth}) |");
+            for l in &c.labels {
+                let txt = cell(l, row, stat).map_or("-".to_string(), |r| {
+                    let d = if r.difference.value.is_finite() {
+                        format!("<br>diff {}", est(&r.difference))
+                    } else {
+                        String::new()
+                    };
+                    format!(
+                        "{} (G {}, n {}, n_eff {:.0}){d}",
+                        est(&r.estimate),
+                        r.experiments,
+                        r.samples,
+                        r.effective_size
+                    )
+                });
+                let _ = write!(s, " {txt} |");
+            }
+            let _ = writeln!(s);
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n## Permutation tests of the whole distribution against {}\n\nWhole experiments \
+         shuffled between the two ensembles; KS = sup |F - F_ref| of the samples, shape = \
+         the same of the samples over their own ensemble's mean.\n\n| ensemble | row | \
+         component | KS | p | KS shape | p shape |\n|---|---|---|---|---|---|---|",
+        c.reference
+    );
+    for t in &c.tests {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.4} | {:.3} | {:.4} |",
+            t.ensemble, t.row, t.component, t.ks, t.p_value, t.ks_shape, t.p_value_shape
+        );
+    }
+    s
+}
+
+/// Overlaid PDF (log density) and CDF of S / mean per row and component, one curve per
+/// ensemble, with the exponential (eq. 2) for reference.
+pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
+    use geo_plot::{Figure, Layer, write_figure};
+    let mut files = Vec::new();
+    for (r, (row, depth)) in c.rows.iter().enumerate() {
+        for (k, comp) in ["zz", "xx"].iter().enumerate() {
+            let (mut pdf, mut cdf) = (Vec::new(), Vec::new());
+            let hi = 6.0;
+            let nb = 30;
+            for (i, label) in c.labels.iter().enumerate() {
+                let x = &c.scaled[r][i][k];
+                if x.is_empty() {
+                    continue;
+                }
+                let n = x.len() as f64;
+                let w = hi / nb as f64;
+                let mut counts = vec![0usize; nb];
+                for v in x {
+                    if *v >= 0.0 && *v < hi {
+                        counts[(*v / w) as usize] += 1;
+                    }
+                }
+                pdf.push(Layer::Line {
+                    points: counts
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| **c > 0)
+                        .map(|(b, c)| ((b as f64 + 0.5) * w, *c as f64 / (n * w)))
+                        .collect(),
+                    label: format!("{label} ({} samples)", x.len()),
+                });
+                let mut v = x.clone();
+                v.sort_by(f64::total_cmp);
+                cdf.push(Layer::Line {
+                    points: v
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, s)| **s <= hi)
+                        .map(|(j, s)| (*s, (j + 1) as f64 / n))
+                        .collect(),
+                    label: label.clone(),
+                });
+            }
+            let expo = |f: &dyn Fn(f64) -> f64| {
+                (0..=120)
+                    .map(|j| {
+                        let x = hi * j as f64 / 120.0;
+                        (x, f(x))
+                    })
+                    .collect::<Vec<_>>()
+            };
+            pdf.push(Layer::Line {
+                points: expo(&|x: f64| (-x).exp()),
+                label: "exponential (eq. 2)".into(),
+            });
+            cdf.push(Layer::Line {
+                points: expo(&|x: f64| 1.0 - (-x).exp()),
+                label: "exponential (eq. 2)".into(),
+            });
+            let stem = format!("{}_s{comp}", row.replace('@', "_"));
+            let fig = Figure {
+                title: format!("S_{comp} / mean, row {row} (depth {depth} m)"),
+                x_label: format!("S_{comp} / mean S_{comp} (-)"),
+                y_label: "probability density (-)".into(),
+                log_x: false,
+                log_y: true,
+                layers: pdf,
+            };
+            files.extend(write_figure(&fig, &out.join(format!("{stem}_pdf")))?);
+            let fig = Figure {
+                title: format!("S_{comp} / mean, row {row} (depth {depth} m): CDF"),
+                x_label: format!("S_{comp} / mean S_{comp} (-)"),
+                y_label: "cumulative probability (-)".into(),
+                log_x: false,
+                log_y: false,
+                layers: cdf,
+            };
+            files.extend(write_figure(&fig, &out.join(format!("{stem}_cdf")))?);
+        }
+    }
+    Ok(files)
+}

@@ -1,0 +1,28 @@
+//! Analyses of ensembles, a library the CLI only calls: read an ensemble and compare it
+//! with theory (`analyze`), its tables and report (`report`), figures (`figures`), the row
+//! correlation (`correlation`), the samples grouped by point or row (`samples`), several
+//! ensembles side by side (`compare`).
+
+pub mod analyze;
+pub mod compare;
+pub mod correlation;
+pub mod figures;
+pub mod report;
+pub mod samples;
+
+/// Why an analysis failed.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    #[error("{0}")]
+    Table(String),
+    #[error(transparent)]
+    Io(#[from] geo_io::IoError),
+    #[error(transparent)]
+    Config(#[from] geo_sim::ConfigError),
+    #[error(transparent)]
+    Stats(#[from] geo_stats::StatsError),
+    #[error(transparent)]
+    Plot(#[from] geo_plot::PlotError),
+    #[error(transparent)]
+    Report(#[from] samples::ReportError),
+}

@@ -1,0 +1,62 @@
+//! The samples of an ensemble grouped for the report: by point, or by row in Case 1.
+
+use std::path::Path;
+
+use polars::prelude::DataFrame;
+
+/// Why a report table or figure could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("samples table: {0}")]
+    Table(String),
+    #[error(transparent)]
+    Stats(geo_stats::StatsError),
+    #[error(transparent)]
+    Plot(#[from] geo_plot::PlotError),
+    #[error(transparent)]
+    Io(#[from] geo_io::IoError),
+}
+
+/// What the samples of an ensemble are grouped by: in Case 1 the rows of a point set pool
+/// their points (the field is horizontally homogeneous), under a footing every point is its
+/// own group.
+pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
+    if !footing && samples.column("row").is_ok() {
+        "row"
+    } else {
+        "point"
+    }
+}
+
+/// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
+/// per value of column `key` (`point` or `row`), in name order.
+pub fn by_point(
+    samples: &DataFrame,
+    key: &str,
+    comp: &str,
+) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
+    let points: Vec<String> = samples
+        .column(key)
+        .map_err(|_| ReportError::Table(format!("samples has no column {key:?}")))?
+        .str()
+        .map_err(|e| ReportError::Table(e.to_string()))?
+        .iter()
+        .map(|v| v.unwrap_or("").to_string())
+        .collect();
+    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
+    let mut names = points.clone();
+    names.sort();
+    names.dedup();
+    Ok(names
+        .into_iter()
+        .map(|name| {
+            let v = values
+                .iter()
+                .zip(&points)
+                .filter(|(x, p)| **p == name && x.is_finite())
+                .map(|(x, _)| *x)
+                .collect();
+            (name, v)
+        })
+        .collect())
+}
