@@ -12,7 +12,7 @@ pub enum Boundary {
 }
 
 impl Boundary {
-    /// The code of `../shared/DESIGN.md` (`j < 0`).
+    /// The code of `docs/conventions.md` (`j < 0`).
     pub fn code(self) -> i64 {
         match self {
             Boundary::Floor => -1,
@@ -60,7 +60,7 @@ impl Partner {
 
 /// One contact as seen from disk `i`.
 ///
-/// Sign rule of `../shared/DESIGN.md`: `n` is the unit normal from `i` towards its partner,
+/// Sign rule of `docs/conventions.md`: `n` is the unit normal from `i` towards its partner,
 /// `t = (-nz, nx)`, and the force exerted on `i` by the partner is
 /// `F_on_i = -fn n + ft t`, so `fn >= 0` when the contact is compressive.
 /// A disk-disk contact is stored once, with `i < j`; the partner feels `-F_on_i`.

@@ -1,7 +1,7 @@
 //! Backend-neutral data of mesogeo.
 //!
 //! Everything here is a plain struct of SI values, per unit thickness (1 m out of plane), in
-//! the frame of `../shared/DESIGN.md`: x horizontal with 0 at the box centre, z vertical
+//! the frame of `docs/conventions.md`: x horizontal with 0 at the box centre, z vertical
 //! upward (height above the floor). Forces are compression positive. Backends produce a
 //! [`Snapshot`]; stresses and statistics consume it and never see a physics engine's types.
 

@@ -1,4 +1,4 @@
-//! The Parquet files of mesogeo, with the columns of `../shared/DESIGN.md`.
+//! The Parquet files of mesogeo, with the columns of `docs/conventions.md`.
 //!
 //! Plain Parquet (no extension types, no pandas metadata needed): pandas, pyarrow and polars
 //! read it as is. Every file carries an `experiment` column so parts concatenate. Files are

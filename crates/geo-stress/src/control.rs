@@ -1,4 +1,4 @@
-//! Control volumes: the extensive stress sampled at a point (items 4-5 of paper.md, sec. 2).
+//! Control volumes: the extensive stress sampled at a point (items 4-5 of the study's sec. 2).
 //!
 //! The stress of a control volume V^c at x^c is taken equal to the mean stress of the cell
 //! that contains x^c, so its extensive stress is `S^c = S^m V^c / V^m`. The point may lie

@@ -1,8 +1,8 @@
-//! Per-particle extensive stress, eq. 1 of paper.md.
+//! Per-particle extensive stress, eq. 1 of the study.
 //!
 //! `S^m_ij = sum_c x_i F_j` over the contacts c of particle m, with x the point of
 //! application of the force relative to the particle centre (the branch vector b) and F the
-//! force on m. In the compression-positive convention of `../shared/DESIGN.md`,
+//! force on m. In the compression-positive convention of `docs/conventions.md`,
 //! `S_ij = - sum_c b_i F_j` (J/m per unit thickness). `S_xz` (b_x F_z) and `S_zx` (b_z F_x)
 //! are kept apart: for a particle in moment equilibrium they are equal, so their difference
 //! measures the moment imbalance. Verified by the diametral-compression test below.

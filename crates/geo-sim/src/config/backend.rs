@@ -29,11 +29,9 @@ pub struct BackendConfig {
     /// DEM: time step over the critical step 2 sqrt(m_eff,min / k_n) (overrides the preset).
     #[serde(default)]
     pub safety_factor: Option<f64>,
-    /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.05.
-    /// YADE's default is 0.2: measured on the 5000-disk Case 1 pour at E = 1e10 Pa, it slows
-    /// the fall and keeps the pile creeping for seconds (not at rest after 2 s simulated),
-    /// while 0.05 settles it at 0.64 s and 0 at 0.72 s; without any, a column two disks
-    /// wide does not come to rest in 8 s (`docs/dem_settle.md`).
+    /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.05:
+    /// YADE's 0.2 keeps the stiff Case 1 pile creeping for seconds, and none at all leaves
+    /// narrow columns ringing (`docs/benchmarks/dem-settle.md`).
     #[serde(default)]
     pub local_damping: Option<f64>,
     /// DEM: tangential over normal stiffness k_t / k_n, default 0.25.

@@ -6,7 +6,7 @@ use crate::error::ConfigError;
 
 use super::{SceneConfig, check, check_half_open};
 
-/// Case 2's rigid strip footing and its load servo (DESIGN.md's `[footing]` group: width,
+/// Case 2's rigid strip footing and its load servo (the `[footing]` group of docs/scene-reference.md: width,
 /// pressure, speed; the servo's numbers are an extension).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -41,13 +41,12 @@ pub struct FootingConfig {
     #[serde(default = "default_ramp_time")]
     pub ramp_time: f64,
     /// YADE's non-viscous local damping on the footing's net force, 0..0.9. Default 0.4,
-    /// twice YADE's NewtonIntegrator default: a grain giving way under the footing sets it
-    /// bouncing, and the record-mean load of tests/footing.rs's DEM packing passed the
-    /// target by 2.7 % at 0.2, 1.3 % at 0.4, 1.0 % at 0.6.
+    /// twice YADE's NewtonIntegrator default, because a grain giving way under the footing
+    /// sets it bouncing past the target (`docs/case2.md`).
     #[serde(default = "default_footing_damping")]
     pub damping: f64,
     /// Porosity that places ratio control points (the theory's unit weight before any
-    /// packing exists). Default 0.15: paper.md's frictionless packing.
+    /// packing exists). Default 0.15: the study's frictionless packing.
     #[serde(default = "default_reference_porosity")]
     pub reference_porosity: f64,
 }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// What each experiment writes (an extension of DESIGN.md). The summary is always written
+/// What each experiment writes (an extension of the output contract, docs/output-format.md). The summary is always written
 /// (it marks a complete experiment); an ensemble that needs only its control-point samples
 /// can skip the per-disk tables, which are 99 % of its bytes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

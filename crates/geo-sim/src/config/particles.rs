@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::{check, check_half_open, check_u};
 use crate::error::ConfigError;
 
-/// The grains (Table 1 of paper.md).
+/// The grains (Table 1 of the study).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Particles {

@@ -9,7 +9,7 @@ use super::{check, out_of_range};
 /// A named point where the extensive stress is sampled. Either `x` is given, or (footing
 /// scene only) `ratio` and `side`: the point then sits where the Flamant strip load raises
 /// sigma_zz to `ratio` times the gravity stress at that depth (Table 1 lost the
-/// coordinates of A and B; paper.md gives the ratios 2.15 and 0.65).
+/// coordinates of A and B; the study gives the ratios 2.15 and 0.65).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlPoint {

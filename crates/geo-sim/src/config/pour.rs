@@ -15,9 +15,8 @@ pub struct Pour {
     pub area_fraction: f64,
     /// DEM only: the disks are poured at this fraction of k_n and k_t (the step grows as
     /// 1 / sqrt of it) until at rest, then stiffened to the scene's E and settled again.
-    /// 1 (default): poured at full stiffness. `docs/dem_settle.md`: at 0.01 the Case 1 pour
-    /// at E = 1e10 is 2.7x faster, but the packing is denser (n -0.0065) with K0 +0.06: not
-    /// the same experiment, hence off by default.
+    /// 1 (default): poured at full stiffness, because a soft deposition is faster but makes
+    /// a denser packing, not the same experiment (`docs/benchmarks/dem-settle.md`).
     #[serde(default = "default_deposition_stiffness")]
     pub deposition_stiffness: f64,
 }

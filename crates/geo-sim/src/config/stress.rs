@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::check;
 use crate::error::ConfigError;
 
-/// How stresses are homogenised (an extension of `../shared/DESIGN.md`).
+/// How stresses are homogenised (an extension of `docs/conventions.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StressConfig {
