@@ -4,13 +4,13 @@ use std::path::Path;
 
 use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
-use geo_sim::config::{CellsKind, Table};
+use geo_sim::config::Table;
 use geo_sim::scene::footing::{FootingOutcome, footing};
 use geo_sim::scene::pour::{PourOutcome, pour};
 use geo_sim::{Progress, SceneConfig, SimError};
 use geo_stats::theory::unit_weight;
 use geo_stress::{
-    CellKind, Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab, Tessellation,
+    Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab, Tessellation,
     depth_profile, gravity_regression, measure_packing, particle_stresses,
 };
 
@@ -62,13 +62,6 @@ pub struct FootingMeasures {
     pub peak_load: f64,
     pub settlement: f64,
     pub geometry: Footing,
-}
-
-fn cell_kind(cfg: &SceneConfig) -> CellKind {
-    match cfg.stress.cells {
-        CellsKind::Voronoi => CellKind::Voronoi,
-        CellsKind::Radical => CellKind::Radical,
-    }
 }
 
 /// The depth profile of a packing, its gravity regression (sigma_zz = gamma (H - z)) and
@@ -140,7 +133,7 @@ pub fn run_experiment(
     let envelope = Envelope::of(s, d);
     let packing = measure_packing(s, &envelope, d);
     let stresses = particle_stresses(s);
-    let tess = Tessellation::new(s, cell_kind(cfg), &envelope);
+    let tess = Tessellation::new(s, cfg.stress.cells, &envelope);
     let depth: Vec<f64> = s
         .disks
         .iter()
@@ -155,7 +148,7 @@ pub fn run_experiment(
         let s0 = &f.deposited.snapshot;
         let env0 = Envelope::of(s0, d);
         let st0 = particle_stresses(s0);
-        let tess0 = Tessellation::new(s0, cell_kind(cfg), &env0);
+        let tess0 = Tessellation::new(s0, cfg.stress.cells, &env0);
         (_, gravity_fit, k0) = gravity_state(cfg, s0, &tess0, &st0, env0.mean_height());
     }
     let gf = |f: fn(&GravityFit) -> f64| gravity_fit.as_ref().map_or(f64::NAN, f);

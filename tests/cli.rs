@@ -4,7 +4,6 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 use polars::prelude::*;
 
@@ -13,17 +12,10 @@ fn scene_text() -> String {
     common::scene_toml("cli", 2, 40, 0.08) + &common::control_point(0.02)
 }
 
-fn mesogeo(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mesogeo"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use common::{json_of, mesogeo};
 
 fn scene_file(dir: &Path, text: &str) -> String {
-    let p = dir.join("scene.toml");
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
+    common::scene_file(dir, "scene.toml", text)
 }
 
 #[test]
@@ -315,18 +307,21 @@ fn footing_run_writes_its_history_and_the_point_comparison() {
     );
 }
 
-fn json_of(args: &[&str]) -> serde_json::Value {
-    let o = mesogeo(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
+/// An exponential sample of 500 values (mean 0.2) as column `szz` of `x.parquet` in `dir`.
+fn exponential_parquet(dir: &Path) -> std::path::PathBuf {
+    let path = dir.join("x.parquet");
+    let vals: Vec<f64> = (0..500)
+        .map(|i| -0.2 * (1.0 - (i as f64 + 0.5) / 500.0).ln())
+        .collect();
+    let mut df = DataFrame::new(500, vec![Column::from(Series::new("szz".into(), vals))]).unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut df)
+        .unwrap();
+    path
 }
 
 #[test]
-fn theory_reliability_and_fit_verbs() {
+fn theory_gives_the_strip_load_and_gravity() {
     let v = json_of(&[
         "theory",
         "--load-width",
@@ -360,6 +355,10 @@ fn theory_reliability_and_fit_verbs() {
         "theory", "--gamma", "20000", "--k0", "0.83", "--x", "0", "--depth", "0.29", "--json",
     ]);
     assert!((g["szz"].as_f64().unwrap() - 5800.0).abs() < 1e-9);
+}
+
+#[test]
+fn reliability_probability_and_excess_invert_each_other() {
     let r = json_of(&[
         "reliability",
         "--particles",
@@ -378,16 +377,12 @@ fn theory_reliability_and_fit_verbs() {
         "--json",
     ]);
     assert!((q["exceed"].as_f64().unwrap() - 0.2).abs() < 1e-9);
-    // fit on a Parquet file written here.
+}
+
+#[test]
+fn fit_reports_the_law_and_its_tests() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("x.parquet");
-    let vals: Vec<f64> = (0..500)
-        .map(|i| -0.2 * (1.0 - (i as f64 + 0.5) / 500.0).ln())
-        .collect();
-    let mut df = DataFrame::new(500, vec![Column::from(Series::new("szz".into(), vals))]).unwrap();
-    ParquetWriter::new(std::fs::File::create(&path).unwrap())
-        .finish(&mut df)
-        .unwrap();
+    let path = exponential_parquet(tmp.path());
     let p = path.display().to_string();
     let f = json_of(&[
         "fit",
@@ -411,6 +406,13 @@ fn theory_reliability_and_fit_verbs() {
         assert!(!f[k].is_null(), "fit lacks {k}: {f}");
     }
     assert_eq!(f["n"], 500);
+}
+
+#[test]
+fn statistics_verbs_refuse_bad_input_in_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = exponential_parquet(tmp.path());
+    let p = path.display().to_string();
     // Bad input: one line, non-zero, the argument named.
     for (args, needle) in [
         (

@@ -6,14 +6,8 @@ mod common;
 
 use std::path::Path;
 
+use common::{mesogeo, strings};
 use mesogeo::geo_io::{column_f64, read_parquet, read_parts};
-
-fn mesogeo(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_mesogeo"))
-        .args(args)
-        .output()
-        .expect("mesogeo runs")
-}
 
 /// 300 disks in a 0.15 m box (about 0.16 m deep) with a row set at two depths, a point
 /// every 3 D and 2 D from the walls: 13 points a row.
@@ -21,19 +15,7 @@ fn row_scene(dir: &Path) -> String {
     let text = common::scene_toml("rows", 5, 300, 0.15)
         + "\n[[control_rows]]\nname = \"R\"\ndepths = [0.03, 0.06]\nspacing_diameters = 3.0\n\
            wall_margin_diameters = 1.5\narea = 2.5e-5\n[output]\ntables = [\"samples\", \"profile\"]\n";
-    let p = dir.join("rows.toml");
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
-
-fn strings(df: &polars::prelude::DataFrame, name: &str) -> Vec<String> {
-    df.column(name)
-        .unwrap()
-        .str()
-        .unwrap()
-        .iter()
-        .map(|v| v.unwrap().to_string())
-        .collect()
+    common::scene_file(dir, "rows.toml", &text)
 }
 
 #[test]

@@ -490,8 +490,9 @@ pub fn markdown(c: &Comparison) -> String {
     let _ = writeln!(
         s,
         "Reference: **{}**. Every interval is 95 % over experiments (cluster-robust t for \
-         means, experiment-level percentile bootstrap otherwise); a difference is the \
-         ensemble's minus the reference's.\n",
+         means, experiment-level BCa bootstrap otherwise; percentile bootstrap for \
+         differences other than of means); a difference is the ensemble's minus the \
+         reference's. G: experiments, n: samples, n_eff: effective sample size.\n",
         c.reference
     );
     let cell = |ens: &str, row: &str, stat: &str| {

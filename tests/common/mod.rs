@@ -41,3 +41,45 @@ pub fn small_scene(n: u32, width: f64, extra: &[&str]) -> SceneConfig {
 pub fn no_progress() -> impl FnMut(&mesogeo::geo_sim::Progress) {
     |_| {}
 }
+
+/// Runs the `mesogeo` binary with `args`.
+pub fn mesogeo(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mesogeo"))
+        .args(args)
+        .output()
+        .expect("mesogeo runs")
+}
+
+/// Runs `mesogeo` with `args`, which must succeed, and parses its one JSON object.
+pub fn json_of(args: &[&str]) -> serde_json::Value {
+    let o = mesogeo(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+/// Writes a scene file `name` into `dir`; returns its path as text.
+pub fn scene_file(dir: &std::path::Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("scene file written");
+    p.display().to_string()
+}
+
+/// A Parquet table read back with polars.
+pub fn read_table(path: &std::path::Path) -> polars::prelude::DataFrame {
+    mesogeo::geo_io::read_parquet(path).expect("a readable Parquet file")
+}
+
+/// A text column of a table.
+pub fn strings(df: &polars::prelude::DataFrame, name: &str) -> Vec<String> {
+    df.column(name)
+        .expect("the column exists")
+        .str()
+        .expect("a text column")
+        .iter()
+        .map(|v| v.unwrap_or("").to_string())
+        .collect()
+}

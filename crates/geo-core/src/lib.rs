@@ -5,11 +5,13 @@
 //! upward (height above the floor). Forces are compression positive. Backends produce a
 //! [`Snapshot`]; stresses and statistics consume it and never see a physics engine's types.
 
+mod cells;
 mod contact;
 mod disk;
 mod footing;
 mod snapshot;
 
+pub use cells::CellKind;
 pub use contact::{Boundary, Contact, Partner};
 pub use disk::Disk;
 pub use footing::{Footing, LoadRecord};

@@ -18,15 +18,7 @@ use geo_core::Snapshot;
 use crate::polygon::Polygon;
 use crate::surface::Envelope;
 
-/// Which tessellation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum CellKind {
-    /// Perpendicular bisectors of the centres (the study's cells).
-    #[default]
-    Voronoi,
-    /// Radical axes (power diagram), weights r^2.
-    Radical,
-}
+pub use geo_core::CellKind;
 
 /// The cell of one disk: convex pieces below the envelope.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -30,7 +30,7 @@ pub use particles::Particles;
 pub use points::{ControlPoint, ControlRow, RowPoint, Side};
 pub use pour::Pour;
 pub use settle::Settle;
-pub use stress::{CellsKind, StressConfig};
+pub use stress::StressConfig;
 
 /// A validated scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::check;
+use geo_core::CellKind;
+
 use crate::error::ConfigError;
 
 /// How stresses are homogenised (an extension of `docs/conventions.md`).
@@ -11,7 +13,7 @@ use crate::error::ConfigError;
 pub struct StressConfig {
     /// Cells: `voronoi` (the study's) or `radical` (power diagram, for polydisperse disks).
     #[serde(default)]
-    pub cells: CellsKind,
+    pub cells: CellKind,
     /// Thickness of the slabs of the depth profile, in mean diameters.
     #[serde(default = "default_slab")]
     pub slab_diameters: f64,
@@ -42,21 +44,13 @@ fn default_margin() -> f64 {
 impl Default for StressConfig {
     fn default() -> Self {
         Self {
-            cells: CellsKind::Voronoi,
+            cells: CellKind::Voronoi,
             slab_diameters: default_slab(),
             wall_margin_diameters: default_margin(),
             regression_margin_diameters: default_margin(),
             window_diameters: default_window(),
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum CellsKind {
-    #[default]
-    Voronoi,
-    Radical,
 }
 
 impl StressConfig {
