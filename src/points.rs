@@ -75,16 +75,7 @@ pub fn resolve_control_points(cfg: &SceneConfig) -> Result<Vec<ControlPointSpec>
         .chain(cfg.control_rows.iter().flat_map(|r| {
             r.points(cfg.domain.width, cfg.particles.diameter)
                 .into_iter()
-                .map(|p| {
-                    Ok(ControlPointSpec {
-                        name: p.name,
-                        set: p.set,
-                        row: p.row,
-                        x: p.x,
-                        depth: p.depth,
-                        area: p.area,
-                    })
-                })
+                .map(Ok)
         }))
         .collect()
 }

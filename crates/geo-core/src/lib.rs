@@ -7,12 +7,14 @@
 
 mod cells;
 mod contact;
+mod control;
 mod disk;
 mod footing;
 mod snapshot;
 
 pub use cells::CellKind;
 pub use contact::{Boundary, Contact, Partner};
+pub use control::ControlPointSpec;
 pub use disk::Disk;
 pub use footing::{Footing, LoadRecord};
 pub use snapshot::{Domain, Snapshot, SnapshotMeta};

@@ -192,3 +192,185 @@ pub fn settle(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::{BackendSettings, FootingReading, Settings};
+    use geo_core::{Boundary, Contact, Domain, Footing, Partner, SnapshotMeta};
+
+    const G: f64 = 9.81;
+
+    fn cfg() -> SceneConfig {
+        let text = "[particles]\ncount = 1\ndiameter = 0.01\ndensity = 2600\n\
+                    youngs_modulus = 1e10\n[domain]\nwidth = 0.1\n\
+                    [settle]\ncheck_interval = 0.01\nmax_sim_time = 0.1\n";
+        SceneConfig::from_toml_str(text, "t", &[]).unwrap()
+    }
+
+    /// One disk of the scene's mean size on the floor, moving at `v` m/s, with the floor
+    /// pushing up by `support` times its weight.
+    fn one_disk(v: f64, support: f64) -> Snapshot {
+        let c = cfg();
+        let (r, m) = (0.005, c.particles.mean_mass());
+        Snapshot {
+            disks: vec![Disk {
+                id: 0,
+                x: 0.0,
+                z: r,
+                radius: r,
+                mass: m,
+                vx: v,
+                vz: 0.0,
+                omega: 0.0,
+            }],
+            contacts: vec![Contact {
+                i: 0,
+                j: Partner::Boundary(Boundary::Floor),
+                px: 0.0,
+                pz: 0.0,
+                nx: 0.0,
+                nz: -1.0,
+                fn_: support * m * G,
+                ft: 0.0,
+                overlap: 0.0,
+            }],
+            domain: Domain { width: 0.1 },
+            footing: None,
+            gravity: G,
+            meta: SnapshotMeta {
+                backend: "mock".into(),
+                seed: 0,
+                steps: 0,
+                sim_time: 0.0,
+            },
+        }
+    }
+
+    #[test]
+    fn a_disk_at_rest_on_the_floor_meets_every_limit() {
+        let b = Balance::of(&one_disk(0.0, 1.0), &cfg());
+        assert!(
+            b.unbalanced_force_ratio < 1e-12 && b.net_force_ratio < 1e-12,
+            "{b:?}"
+        );
+        assert_eq!(b.kinetic_energy_ratio, 0.0);
+        assert!(b.holds(&cfg()));
+    }
+
+    #[test]
+    fn each_limit_alone_can_refuse_rest() {
+        // Half the weight carried: the net force ratio is 1/2.
+        let b = Balance::of(&one_disk(0.0, 0.5), &cfg());
+        assert!((b.net_force_ratio - 0.5).abs() < 1e-12, "{b:?}");
+        assert!(!b.holds(&cfg()));
+        // At rest in force but moving: kinetic energy over m g D = v^2 / (2 g D).
+        let v = 0.05;
+        let b = Balance::of(&one_disk(v, 1.0), &cfg());
+        let want = 0.5 * v * v / (G * 0.01);
+        assert!((b.kinetic_energy_ratio / want - 1.0).abs() < 1e-12, "{b:?}");
+        assert!(!b.holds(&cfg()));
+    }
+
+    #[test]
+    fn the_watch_sees_nan_and_energy_growth_but_allows_work() {
+        let s = one_disk(0.0, 1.0);
+        let mut w = Watch::new(&s.disks, G);
+        assert!(w.check(&s.disks, 1, 0.0).is_ok());
+        let mut nan = s.disks.clone();
+        nan[0].vz = f64::NAN;
+        assert!(
+            w.check(&nan, 7, 0.1)
+                .unwrap_err()
+                .to_string()
+                .contains("non-finite")
+        );
+        let mut fast = s.disks.clone();
+        fast[0].vx = 1.0;
+        assert!(w.check(&fast, 7, 0.1).is_err());
+        w.allow(1.0);
+        assert!(w.check(&fast, 7, 0.1).is_ok());
+    }
+
+    /// A backend that replays a script: the disk's speed after each step.
+    struct Scripted {
+        speed: Box<dyn Fn(u64) -> f64 + Send>,
+        steps: u64,
+    }
+
+    impl Backend for Scripted {
+        fn name(&self) -> &'static str {
+            "mock"
+        }
+        fn dt(&self) -> f64 {
+            0.001
+        }
+        fn step(&mut self, n: u64) {
+            self.steps += n;
+        }
+        fn steps(&self) -> u64 {
+            self.steps
+        }
+        fn sim_time(&self) -> f64 {
+            self.steps as f64 * self.dt()
+        }
+        fn disks(&self) -> Vec<Disk> {
+            self.snapshot().disks
+        }
+        fn snapshot(&self) -> Snapshot {
+            // Starts fast and slows down, never gaining energy.
+            let mut s = one_disk((self.speed)(self.steps), 1.0);
+            s.meta.steps = self.steps;
+            s
+        }
+        fn settings(&self) -> Settings {
+            Settings {
+                dt: self.dt(),
+                kn_physical: 0.0,
+                kn_used: 0.0,
+                damping_ratio: 0.0,
+                detail: BackendSettings::Rapier {
+                    iterations: 1,
+                    natural_frequency: 0.0,
+                    stiffness_ratio: 0.0,
+                    stiffness_number: 0.0,
+                },
+            }
+        }
+        fn add_footing(&mut self, _: Footing, _: f64) {}
+        fn set_footing_velocity(&mut self, _: f64) {}
+        fn footing(&self) -> Option<FootingReading> {
+            None
+        }
+    }
+
+    #[test]
+    fn rest_needs_the_consecutive_checks_and_the_cap_ends_a_run() {
+        // At rest from step 40 on: checks every 10 steps, so the third held check is at 60.
+        let mut b = Scripted {
+            speed: Box::new(|s| {
+                if s < 40 {
+                    0.05 * (1.0 - s as f64 / 40.0) + 1e-3
+                } else {
+                    0.0
+                }
+            }),
+            steps: 0,
+        };
+        let mut seen = 0;
+        let (snap, bal) = settle(&mut b, &cfg(), &mut |_| seen += 1).unwrap();
+        assert!(bal.holds(&cfg()));
+        assert_eq!(snap.meta.steps, 60, "{seen} checks");
+        // A disk that keeps moving hits max_sim_time (0.1 s = 100 steps): DidNotSettle,
+        // with the limit that failed.
+        let mut b = Scripted {
+            speed: Box::new(|_| 0.05),
+            steps: 0,
+        };
+        let e = settle(&mut b, &cfg(), &mut |_| {}).unwrap_err();
+        assert!(
+            matches!(e, SimError::DidNotSettle { steps: 100, .. }),
+            "{e}"
+        );
+    }
+}

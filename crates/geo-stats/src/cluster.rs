@@ -412,28 +412,15 @@ fn need_experiments(d: &Clustered, k: usize) -> Result<(), StatsError> {
     Ok(())
 }
 
-/// Two-sample Kolmogorov-Smirnov distance sup |F_a - F_b|.
+/// Two-sample Kolmogorov-Smirnov distance sup |F_a - F_b| of the finite values.
 pub fn ks_distance(a: &[f64], b: &[f64]) -> f64 {
-    let mut x: Vec<f64> = a.iter().copied().filter(|v| v.is_finite()).collect();
-    let mut y: Vec<f64> = b.iter().copied().filter(|v| v.is_finite()).collect();
-    if x.is_empty() || y.is_empty() {
-        return f64::NAN;
-    }
-    x.sort_by(f64::total_cmp);
-    y.sort_by(f64::total_cmp);
-    let (nx, ny) = (x.len() as f64, y.len() as f64);
-    let (mut i, mut j, mut d) = (0usize, 0usize, 0.0f64);
-    while i < x.len() && j < y.len() {
-        let v = x[i].min(y[j]);
-        while i < x.len() && x[i] <= v {
-            i += 1;
-        }
-        while j < y.len() && y[j] <= v {
-            j += 1;
-        }
-        d = d.max((i as f64 / nx - j as f64 / ny).abs());
-    }
-    d
+    let finite = |v: &[f64]| {
+        v.iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .collect::<Vec<_>>()
+    };
+    crate::fit::ks_two_sample(&finite(a), &finite(b))
 }
 
 /// KS distance between the two samples each divided by its own mean: a test of the shape

@@ -27,7 +27,7 @@ pub use footing::FootingConfig;
 pub use output::{OutputConfig, Table};
 pub use overrides::apply_override;
 pub use particles::Particles;
-pub use points::{ControlPoint, ControlRow, RowPoint, Side};
+pub use points::{ControlPoint, ControlRow, Side};
 pub use pour::Pour;
 pub use settle::Settle;
 pub use stress::StressConfig;
@@ -157,6 +157,16 @@ pub(super) fn out_of_range(
     }
 }
 
+/// `Ok` when `ok`, else the out-of-range error naming `field`, `v` and `allowed`.
+fn require(ok: bool, field: &str, v: f64, allowed: &str) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(out_of_range(field, v, allowed))
+    }
+}
+
+/// `lo <= v <= hi`, finite.
 pub(super) fn check(
     field: &str,
     v: f64,
@@ -164,13 +174,10 @@ pub(super) fn check(
     hi: f64,
     allowed: &str,
 ) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(out_of_range(field, v, allowed))
-    }
+    require(v.is_finite() && v >= lo && v <= hi, field, v, allowed)
 }
 
+/// `lo <= v < hi`, finite.
 pub(super) fn check_half_open(
     field: &str,
     v: f64,
@@ -178,13 +185,10 @@ pub(super) fn check_half_open(
     hi: f64,
     allowed: &str,
 ) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= lo && v < hi {
-        Ok(())
-    } else {
-        Err(out_of_range(field, v, allowed))
-    }
+    require(v.is_finite() && v >= lo && v < hi, field, v, allowed)
 }
 
+/// `lo <= v <= hi` for a count given as f64.
 pub(super) fn check_u(
     field: &str,
     v: f64,
@@ -192,11 +196,7 @@ pub(super) fn check_u(
     hi: f64,
     allowed: &str,
 ) -> Result<(), ConfigError> {
-    if v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(out_of_range(field, v, allowed))
-    }
+    require(v >= lo && v <= hi, field, v, allowed)
 }
 
 #[cfg(test)]

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use geo_core::ControlPointSpec;
+
 use crate::error::ConfigError;
 
 use super::{check, out_of_range};
@@ -134,18 +136,6 @@ fn default_row_margin() -> f64 {
     5.0
 }
 
-/// One point of a row, as expanded: its name, the row it belongs to, its depth index.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RowPoint {
-    pub name: String,
-    /// The point set (`ControlRow::name`) and the row within it, `{set}@{depth}`.
-    pub set: String,
-    pub row: String,
-    pub x: f64,
-    pub depth: f64,
-    pub area: f64,
-}
-
 impl ControlRow {
     /// The x positions of one row in a box `width` m wide with mean diameter `d` m: the
     /// largest odd or even count that fits between the margins, symmetric about x = 0.
@@ -163,13 +153,13 @@ impl ControlRow {
     }
 
     /// Every point of the set, row by row, left to right.
-    pub fn points(&self, width: f64, d: f64) -> Vec<RowPoint> {
+    pub fn points(&self, width: f64, d: f64) -> Vec<ControlPointSpec> {
         let xs = self.columns(width, d);
         let mut out = Vec::with_capacity(xs.len() * self.depths.len());
         for (i, &depth) in self.depths.iter().enumerate() {
             let row = format!("{}@{depth}", self.name);
             for (k, &x) in xs.iter().enumerate() {
-                out.push(RowPoint {
+                out.push(ControlPointSpec {
                     name: format!("{}_{i}_{k:02}", self.name),
                     set: self.name.clone(),
                     row: row.clone(),

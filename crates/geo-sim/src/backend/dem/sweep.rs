@@ -443,3 +443,63 @@ fn disk_pairs<const EDGE: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForc
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` touching disks in a chain along x (radius 0.5, centres 1 apart): pairs (i, i+1),
+    /// and optionally one long pair from 0 to `far`.
+    fn chain(n: usize, far: Option<u32>) -> (Vec<Kin>, Vec<Pair>) {
+        let kin = (0..n)
+            .map(|i| Kin {
+                x: [i as f64 * 0.99, 0.0],
+                r: 0.5,
+                ..Kin::default()
+            })
+            .collect();
+        let mut pairs: Vec<Pair> = (0..n as u32 - 1)
+            .map(|i| Pair {
+                i,
+                j: i + 1,
+                us: 0.0,
+            })
+            .collect();
+        if let Some(j) = far {
+            pairs.push(Pair { i: 0, j, us: 0.0 });
+            pairs.sort_by_key(|p| (p.i, p.j));
+        }
+        (kin, pairs)
+    }
+
+    #[test]
+    fn chunks_cover_the_slots_at_equal_work_and_mark_the_heads() {
+        let (kin, pairs) = chain(100, None);
+        let adj = Adjacency::of(&pairs, kin.len());
+        let l = Layout::new(&pairs, &adj, &kin, 2);
+        assert_eq!(l.chunks(), 2);
+        // Work per slot is 1 (the disk) + 1 (its touching pair), the last disk 1: the cut
+        // is in the middle, and the first disk of the second chunk is its only head.
+        assert_eq!(l.bounds, vec![0, 50, 100]);
+        assert_eq!(l.heads(), &[50]);
+        assert!(l.edge[49] && l.edge[50] && !l.edge[10] && !l.edge[90]);
+        assert_eq!(l.pair_bounds, vec![0, 50, 99]);
+        // Three chunks: two cuts, two heads.
+        let l3 = Layout::new(&pairs, &adj, &kin, 3);
+        assert_eq!((l3.chunks(), l3.heads().len()), (3, 2));
+    }
+
+    #[test]
+    fn a_pair_reaching_past_the_next_chunk_means_fewer_chunks() {
+        // A pair from slot 0 to slot 60 skips the second of three chunks: three cannot be
+        // cut, two can (60 lies in the next chunk).
+        let (kin, pairs) = chain(90, Some(60));
+        let adj = Adjacency::of(&pairs, kin.len());
+        let l = Layout::new(&pairs, &adj, &kin, 3);
+        assert_eq!(l.chunks(), 2, "{:?}", l.bounds);
+        assert!(l.head[60]);
+        // One thread: one chunk, no heads.
+        let one = Layout::new(&pairs, &adj, &kin, 1);
+        assert_eq!((one.chunks(), one.heads().len()), (1, 0));
+    }
+}
