@@ -186,33 +186,34 @@ pub fn compare_points(
 /// stress (Pa), shear ratio s and principal rotation (degrees from the vertical,
 /// counter-clockwise positive) measured and from theory.
 pub fn control_frame(experiment: u64, rows: &[PointComparison]) -> Result<DataFrame, IoError> {
+    use geo_core::schema::control as c;
     let f = |g: &dyn Fn(&PointComparison) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
-    let c = |name: &str, v: Vec<f64>| Column::from(Series::new(name.into(), v));
+    let col = |name: &str, v: Vec<f64>| Column::from(Series::new(name.into(), v));
     let cols = vec![
         Column::from(Series::new(
-            "experiment".into(),
+            c::EXPERIMENT.into(),
             vec![experiment; rows.len()],
         )),
         Column::from(Series::new(
-            "point".into(),
+            c::POINT.into(),
             rows.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
         )),
-        c("x", f(&|r| r.x)),
-        c("depth", f(&|r| r.depth)),
-        c("window", f(&|r| r.window)),
-        c("sxx", f(&|r| r.measured.sxx)),
-        c("szz", f(&|r| r.measured.szz)),
-        c("sxz", f(&|r| r.measured.sxz)),
-        c("s", f(&|r| r.measured.principal().shear_ratio)),
-        c("rotation", f(&|r| r.measured.principal().rotation_deg)),
-        c("theory_sxx", f(&|r| r.theory.sxx)),
-        c("theory_szz", f(&|r| r.theory.szz)),
-        c("theory_sxz", f(&|r| r.theory.sxz)),
-        c("theory_s", f(&|r| r.theory.principal().shear_ratio)),
-        c("theory_rotation", f(&|r| r.theory.principal().rotation_deg)),
+        col(c::X, f(&|r| r.x)),
+        col(c::DEPTH, f(&|r| r.depth)),
+        col(c::WINDOW, f(&|r| r.window)),
+        col(c::SXX, f(&|r| r.measured.sxx)),
+        col(c::SZZ, f(&|r| r.measured.szz)),
+        col(c::SXZ, f(&|r| r.measured.sxz)),
+        col(c::S, f(&|r| r.measured.principal().shear_ratio)),
+        col(c::ROTATION, f(&|r| r.measured.principal().rotation_deg)),
+        col(c::THEORY_SXX, f(&|r| r.theory.sxx)),
+        col(c::THEORY_SZZ, f(&|r| r.theory.szz)),
+        col(c::THEORY_SXZ, f(&|r| r.theory.sxz)),
+        col(c::THEORY_S, f(&|r| r.theory.principal().shear_ratio)),
+        col(
+            c::THEORY_ROTATION,
+            f(&|r| r.theory.principal().rotation_deg),
+        ),
     ];
-    DataFrame::new(rows.len(), cols).map_err(|e| IoError::Frame {
-        table: "control",
-        message: e.to_string(),
-    })
+    geo_io::frame(&c::TABLE, rows.len(), cols)
 }

@@ -16,6 +16,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use geo_core::schema::{profile, samples, summary};
 use geo_sim::SceneConfig;
 use geo_stats::cluster::{
     Clustered, DISTRIBUTION, Estimate, Resampling, bootstrap_difference_many, bootstrap_many,
@@ -24,6 +25,15 @@ use geo_stats::cluster::{
 use polars::prelude::*;
 
 use crate::analysis::AnalysisError;
+
+/// The summary columns compared per experiment.
+const PACKING: [&str; 5] = [
+    summary::POROSITY,
+    summary::COORDINATION,
+    summary::RATTLER_FRACTION,
+    summary::K0,
+    summary::WALL_TIME,
+];
 
 /// One ensemble folder, read.
 #[derive(Debug, Clone)]
@@ -51,7 +61,7 @@ fn f64s(df: &DataFrame, name: &str, what: &str) -> Result<Vec<f64>, AnalysisErro
 }
 
 fn experiments(df: &DataFrame, what: &str) -> Result<Vec<u64>, AnalysisError> {
-    Ok(f64s(df, "experiment", what)?
+    Ok(f64s(df, samples::EXPERIMENT, what)?
         .into_iter()
         .map(|v| v as u64)
         .collect())
@@ -81,8 +91,8 @@ impl Ensemble {
         } else {
             Some(geo_io::read_parts(dir, "profile.parquet")?)
         };
-        let backend = strings(&summary, "backend", "summary")?;
-        let preset = strings(&summary, "preset", "summary")?;
+        let backend = strings(&summary, summary::BACKEND, summary::NAME)?;
+        let preset = strings(&summary, summary::PRESET, summary::NAME)?;
         let label = format!(
             "{} {}",
             backend.first().map_or("?", String::as_str),
@@ -152,13 +162,14 @@ struct RowSamples {
 
 /// Each sample's row: the `row` column, or the point's name in samples written without one.
 fn row_labels(e: &Ensemble) -> Result<Vec<String>, AnalysisError> {
-    strings(&e.samples, "row", "samples").or_else(|_| strings(&e.samples, "point", "samples"))
+    strings(&e.samples, samples::ROW, samples::NAME)
+        .or_else(|_| strings(&e.samples, samples::POINT, samples::NAME))
 }
 
 /// The rows (`row` column) of an ensemble's samples with their depths, in depth order.
 fn rows_of(e: &Ensemble) -> Result<Vec<(String, f64)>, AnalysisError> {
     let row = row_labels(e)?;
-    let depth = f64s(&e.samples, "depth", "samples")?;
+    let depth = f64s(&e.samples, samples::DEPTH, samples::NAME)?;
     let mut out: Vec<(String, f64)> = Vec::new();
     for (r, d) in row.iter().zip(&depth) {
         if !out.iter().any(|(n, _)| n == r) {
@@ -172,7 +183,7 @@ fn rows_of(e: &Ensemble) -> Result<Vec<(String, f64)>, AnalysisError> {
 /// The samples of `e` at `depth`: its row at that depth (rows of different ensembles are
 /// matched by depth, so the study's single point C pairs with a row at C's depth).
 fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
-    let what = "samples";
+    let what = samples::NAME;
     let row = rows_of(e)?
         .into_iter()
         .find(|(_, d)| (d - depth).abs() < 1e-9)
@@ -182,15 +193,15 @@ fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
     let rows = row_labels(e)?;
     let ex = experiments(&e.samples, what)?;
     let (szz, sxx, area, z) = (
-        f64s(&e.samples, "szz", what)?,
-        f64s(&e.samples, "sxx", what)?,
-        f64s(&e.samples, "control_area", what)?,
-        f64s(&e.samples, "depth", what)?,
+        f64s(&e.samples, samples::SZZ, what)?,
+        f64s(&e.samples, samples::SXX, what)?,
+        f64s(&e.samples, samples::CONTROL_AREA, what)?,
+        f64s(&e.samples, samples::DEPTH, what)?,
     );
     // gamma of each experiment: its gravity regression, else (1 - n) rho_s g.
-    let sx = experiments(&e.summary, "summary")?;
-    let gamma = f64s(&e.summary, "gamma", "summary")?;
-    let porosity = f64s(&e.summary, "porosity", "summary")?;
+    let sx = experiments(&e.summary, summary::NAME)?;
+    let gamma = f64s(&e.summary, summary::GAMMA, summary::NAME)?;
+    let porosity = f64s(&e.summary, summary::POROSITY, summary::NAME)?;
     let p = &e.scene.particles;
     let g_of = |x: u64| {
         sx.iter().position(|&s| s == x).map_or(f64::NAN, |k| {
@@ -213,9 +224,9 @@ fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
         None => Clustered::default(),
         Some(pr) => {
             let (pe, pd, pk) = (
-                experiments(pr, "profile")?,
-                f64s(pr, "depth", "profile")?,
-                f64s(pr, "k0", "profile")?,
+                experiments(pr, profile::NAME)?,
+                f64s(pr, profile::DEPTH, profile::NAME)?,
+                f64s(pr, profile::K0, profile::NAME)?,
             );
             let mut best: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
             for k in 0..pe.len() {
@@ -239,8 +250,8 @@ fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
 
 /// One value per experiment from the summary.
 fn per_experiment(e: &Ensemble, column: &str) -> Result<Clustered, AnalysisError> {
-    let v = f64s(&e.summary, column, "summary")?;
-    Ok(Clustered::new(&v, &experiments(&e.summary, "summary")?))
+    let v = f64s(&e.summary, column, summary::NAME)?;
+    Ok(Clustered::new(&v, &experiments(&e.summary, summary::NAME)?))
 }
 
 fn nan_estimate() -> Estimate {
@@ -284,13 +295,7 @@ pub fn compare(
         effective_size: c.effective_size(),
     };
     // The packing: one value per experiment.
-    for col in [
-        "porosity",
-        "coordination",
-        "rattler_fraction",
-        "k0",
-        "wall_time",
-    ] {
+    for col in PACKING {
         let r = per_experiment(refe, col)?;
         for (i, e) in ensembles.iter().enumerate() {
             let c = per_experiment(e, col)?;
@@ -510,13 +515,7 @@ pub fn markdown(c: &Comparison) -> String {
     };
     let _ = writeln!(s, "## Packing (one value per experiment)\n");
     header(&mut s, "statistic");
-    for stat in [
-        "porosity",
-        "coordination",
-        "rattler_fraction",
-        "k0",
-        "wall_time",
-    ] {
+    for stat in PACKING {
         let _ = write!(s, "| {stat} |");
         for l in &c.labels {
             let txt = cell(l, "", stat).map_or("-".to_string(), |r| {

@@ -10,6 +10,7 @@ mod contact;
 mod control;
 mod disk;
 mod footing;
+pub mod schema;
 mod snapshot;
 
 pub use cells::CellKind;

@@ -1,16 +1,46 @@
 //! Snapshot and summaries -> polars DataFrames.
 
 use geo_core::Snapshot;
+use geo_core::schema::{
+    Dtype, Table, contacts, footing, particles, profile, samples, stress, summary,
+};
 use geo_stress::{ExtensiveStress, Sample, Slab};
 use polars::prelude::*;
 
 use crate::IoError;
 
-fn frame(table: &'static str, height: usize, cols: Vec<Column>) -> Result<DataFrame, IoError> {
-    DataFrame::new(height, cols).map_err(|e| IoError::Frame {
-        table,
-        message: e.to_string(),
-    })
+/// A frame of `table`'s columns, refused unless they are the schema's names and dtypes in
+/// its order (a writer that drifts from `geo_core::schema` fails its tests, not a reader).
+pub fn frame(table: &Table, height: usize, cols: Vec<Column>) -> Result<DataFrame, IoError> {
+    let err = |message: String| IoError::Frame {
+        table: table.name,
+        message,
+    };
+    if cols.len() != table.columns.len() {
+        return Err(err(format!(
+            "{} columns, the schema has {}",
+            cols.len(),
+            table.columns.len()
+        )));
+    }
+    for (c, s) in cols.iter().zip(table.columns) {
+        let want = match s.dtype {
+            Dtype::U32 => DataType::UInt32,
+            Dtype::U64 => DataType::UInt64,
+            Dtype::I64 => DataType::Int64,
+            Dtype::F64 => DataType::Float64,
+            Dtype::Str => DataType::String,
+        };
+        if c.name().as_str() != s.name || c.dtype() != &want {
+            return Err(err(format!(
+                "column {:?} ({}) where the schema has {:?} ({want})",
+                c.name(),
+                c.dtype(),
+                s.name
+            )));
+        }
+    }
+    DataFrame::new(height, cols).map_err(|e| err(e.to_string()))
 }
 
 fn col<T: ?Sized, V>(name: &str, v: V) -> Column
@@ -25,18 +55,18 @@ pub fn particles_frame(experiment: u64, s: &Snapshot) -> Result<DataFrame, IoErr
     let d = &s.disks;
     let f = |g: fn(&geo_core::Disk) -> f64| d.iter().map(g).collect::<Vec<f64>>();
     frame(
-        "particles",
+        &particles::TABLE,
         d.len(),
         vec![
-            col("experiment", vec![experiment; d.len()]),
-            col("id", d.iter().map(|d| d.id).collect::<Vec<u32>>()),
-            col("x", f(|d| d.x)),
-            col("z", f(|d| d.z)),
-            col("radius", f(|d| d.radius)),
-            col("mass", f(|d| d.mass)),
-            col("vx", f(|d| d.vx)),
-            col("vz", f(|d| d.vz)),
-            col("omega", f(|d| d.omega)),
+            col(particles::EXPERIMENT, vec![experiment; d.len()]),
+            col(particles::ID, d.iter().map(|d| d.id).collect::<Vec<u32>>()),
+            col(particles::X, f(|d| d.x)),
+            col(particles::Z, f(|d| d.z)),
+            col(particles::RADIUS, f(|d| d.radius)),
+            col(particles::MASS, f(|d| d.mass)),
+            col(particles::VX, f(|d| d.vx)),
+            col(particles::VZ, f(|d| d.vz)),
+            col(particles::OMEGA, f(|d| d.omega)),
         ],
     )
 }
@@ -47,19 +77,22 @@ pub fn contacts_frame(experiment: u64, s: &Snapshot) -> Result<DataFrame, IoErro
     let c = &s.contacts;
     let f = |g: fn(&geo_core::Contact) -> f64| c.iter().map(g).collect::<Vec<f64>>();
     frame(
-        "contacts",
+        &contacts::TABLE,
         c.len(),
         vec![
-            col("experiment", vec![experiment; c.len()]),
-            col("i", c.iter().map(|c| c.i).collect::<Vec<u32>>()),
-            col("j", c.iter().map(|c| c.j.code()).collect::<Vec<i64>>()),
-            col("px", f(|c| c.px)),
-            col("pz", f(|c| c.pz)),
-            col("nx", f(|c| c.nx)),
-            col("nz", f(|c| c.nz)),
-            col("fn", f(|c| c.fn_)),
-            col("ft", f(|c| c.ft)),
-            col("overlap", f(|c| c.overlap)),
+            col(contacts::EXPERIMENT, vec![experiment; c.len()]),
+            col(contacts::I, c.iter().map(|c| c.i).collect::<Vec<u32>>()),
+            col(
+                contacts::J,
+                c.iter().map(|c| c.j.code()).collect::<Vec<i64>>(),
+            ),
+            col(contacts::PX, f(|c| c.px)),
+            col(contacts::PZ, f(|c| c.pz)),
+            col(contacts::NX, f(|c| c.nx)),
+            col(contacts::NZ, f(|c| c.nz)),
+            col(contacts::FN, f(|c| c.fn_)),
+            col(contacts::FT, f(|c| c.ft)),
+            col(contacts::OVERLAP, f(|c| c.overlap)),
         ],
     )
 }
@@ -76,19 +109,19 @@ pub fn stress_frame(
     let d = &s.disks;
     let g = |h: fn(&ExtensiveStress) -> f64| stresses.iter().map(h).collect::<Vec<f64>>();
     frame(
-        "stress",
+        &stress::TABLE,
         d.len(),
         vec![
-            col("experiment", vec![experiment; d.len()]),
-            col("id", d.iter().map(|d| d.id).collect::<Vec<u32>>()),
-            col("x", d.iter().map(|d| d.x).collect::<Vec<f64>>()),
-            col("z", d.iter().map(|d| d.z).collect::<Vec<f64>>()),
-            col("depth", depth.to_vec()),
-            col("cell_area", cell_area.to_vec()),
-            col("sxx", g(|s| s.sxx)),
-            col("szz", g(|s| s.szz)),
-            col("sxz", g(|s| s.sxz)),
-            col("szx", g(|s| s.szx)),
+            col(stress::EXPERIMENT, vec![experiment; d.len()]),
+            col(stress::ID, d.iter().map(|d| d.id).collect::<Vec<u32>>()),
+            col(stress::X, d.iter().map(|d| d.x).collect::<Vec<f64>>()),
+            col(stress::Z, d.iter().map(|d| d.z).collect::<Vec<f64>>()),
+            col(stress::DEPTH, depth.to_vec()),
+            col(stress::CELL_AREA, cell_area.to_vec()),
+            col(stress::SXX, g(|s| s.sxx)),
+            col(stress::SZZ, g(|s| s.szz)),
+            col(stress::SXZ, g(|s| s.sxz)),
+            col(stress::SZX, g(|s| s.szx)),
         ],
     )
 }
@@ -98,42 +131,45 @@ pub fn stress_frame(
 pub fn samples_frame(experiment: u64, samples: &[Sample]) -> Result<DataFrame, IoError> {
     let f = |g: fn(&Sample) -> f64| samples.iter().map(g).collect::<Vec<f64>>();
     frame(
-        "samples",
+        &samples::TABLE,
         samples.len(),
         vec![
-            col("experiment", vec![experiment; samples.len()]),
+            col(samples::EXPERIMENT, vec![experiment; samples.len()]),
             col(
-                "point",
+                samples::POINT,
                 samples
                     .iter()
                     .map(|s| s.point.as_str())
                     .collect::<Vec<&str>>(),
             ),
             col(
-                "set",
+                samples::SET,
                 samples
                     .iter()
                     .map(|s| s.set.as_str())
                     .collect::<Vec<&str>>(),
             ),
             col(
-                "row",
+                samples::ROW,
                 samples
                     .iter()
                     .map(|s| s.row.as_str())
                     .collect::<Vec<&str>>(),
             ),
-            col("x", f(|s| s.x)),
-            col("depth", f(|s| s.depth)),
-            col("z", f(|s| s.z)),
-            col("id", samples.iter().map(|s| s.id).collect::<Vec<u32>>()),
-            col("cell_area", f(|s| s.cell_area)),
-            col("control_area", f(|s| s.control_area)),
-            col("distance", f(|s| s.distance)),
-            col("sxx", f(|s| s.stress.sxx)),
-            col("szz", f(|s| s.stress.szz)),
-            col("sxz", f(|s| s.stress.sxz)),
-            col("szx", f(|s| s.stress.szx)),
+            col(samples::X, f(|s| s.x)),
+            col(samples::DEPTH, f(|s| s.depth)),
+            col(samples::Z, f(|s| s.z)),
+            col(
+                samples::ID,
+                samples.iter().map(|s| s.id).collect::<Vec<u32>>(),
+            ),
+            col(samples::CELL_AREA, f(|s| s.cell_area)),
+            col(samples::CONTROL_AREA, f(|s| s.control_area)),
+            col(samples::DISTANCE, f(|s| s.distance)),
+            col(samples::SXX, f(|s| s.stress.sxx)),
+            col(samples::SZZ, f(|s| s.stress.szz)),
+            col(samples::SXZ, f(|s| s.stress.sxz)),
+            col(samples::SZX, f(|s| s.stress.szx)),
         ],
     )
 }
@@ -143,19 +179,19 @@ pub fn samples_frame(experiment: u64, samples: &[Sample]) -> Result<DataFrame, I
 pub fn profile_frame(experiment: u64, slabs: &[Slab]) -> Result<DataFrame, IoError> {
     let f = |g: fn(&Slab) -> f64| slabs.iter().map(g).collect::<Vec<f64>>();
     frame(
-        "profile",
+        &profile::TABLE,
         slabs.len(),
         vec![
-            col("experiment", vec![experiment; slabs.len()]),
-            col("z_lo", f(|s| s.z_lo)),
-            col("z_hi", f(|s| s.z_hi)),
-            col("depth", f(|s| s.depth)),
-            col("area", f(|s| s.stress.area)),
-            col("sxx", f(|s| s.stress.sxx)),
-            col("szz", f(|s| s.stress.szz)),
-            col("sxz", f(|s| s.stress.sxz)),
-            col("szx", f(|s| s.stress.szx)),
-            col("k0", f(|s| s.k0)),
+            col(profile::EXPERIMENT, vec![experiment; slabs.len()]),
+            col(profile::Z_LO, f(|s| s.z_lo)),
+            col(profile::Z_HI, f(|s| s.z_hi)),
+            col(profile::DEPTH, f(|s| s.depth)),
+            col(profile::AREA, f(|s| s.stress.area)),
+            col(profile::SXX, f(|s| s.stress.sxx)),
+            col(profile::SZZ, f(|s| s.stress.szz)),
+            col(profile::SXZ, f(|s| s.stress.sxz)),
+            col(profile::SZX, f(|s| s.stress.szx)),
+            col(profile::K0, f(|s| s.k0)),
         ],
     )
 }
@@ -218,50 +254,53 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
     let u = |g: fn(&Summary) -> u64| rows.iter().map(g).collect::<Vec<u64>>();
     let s = |g: fn(&Summary) -> &str| rows.iter().map(g).collect::<Vec<&str>>();
     frame(
-        "summary",
+        &summary::TABLE,
         rows.len(),
         vec![
-            col("experiment", u(|r| r.experiment)),
-            col("seed", u(|r| r.seed)),
-            col("scene", s(|r| &r.scene)),
-            col("backend", s(|r| &r.backend)),
-            col("preset", s(|r| &r.preset)),
+            col(summary::EXPERIMENT, u(|r| r.experiment)),
+            col(summary::SEED, u(|r| r.seed)),
+            col(summary::SCENE, s(|r| &r.scene)),
+            col(summary::BACKEND, s(|r| &r.backend)),
+            col(summary::PRESET, s(|r| &r.preset)),
             col(
-                "particles",
+                summary::PARTICLES,
                 rows.iter().map(|r| r.particles).collect::<Vec<u32>>(),
             ),
-            col("height", f(|r| r.height)),
-            col("porosity", f(|r| r.porosity)),
-            col("steps", u(|r| r.steps)),
-            col("sim_time", f(|r| r.sim_time)),
-            col("wall_time", f(|r| r.wall_time)),
+            col(summary::HEIGHT, f(|r| r.height)),
+            col(summary::POROSITY, f(|r| r.porosity)),
+            col(summary::STEPS, u(|r| r.steps)),
+            col(summary::SIM_TIME, f(|r| r.sim_time)),
+            col(summary::WALL_TIME, f(|r| r.wall_time)),
             col(
-                "floor_reaction_over_weight",
+                summary::FLOOR_REACTION_OVER_WEIGHT,
                 f(|r| r.floor_reaction_over_weight),
             ),
-            col("unbalanced_force_ratio", f(|r| r.unbalanced_force_ratio)),
-            col("kinetic_energy_ratio", f(|r| r.kinetic_energy_ratio)),
-            col("mean_overlap_over_d", f(|r| r.mean_overlap_over_d)),
-            col("max_overlap_over_d", f(|r| r.max_overlap_over_d)),
-            col("coordination", f(|r| r.coordination)),
-            col("rattler_fraction", f(|r| r.rattler_fraction)),
-            col("dt", f(|r| r.dt)),
-            col("kn_used", f(|r| r.kn_used)),
-            col("kn_physical", f(|r| r.kn_physical)),
-            col("gamma", f(|r| r.gamma)),
-            col("gamma_se", f(|r| r.gamma_se)),
-            col("height_fit", f(|r| r.height_fit)),
-            col("height_fit_se", f(|r| r.height_fit_se)),
-            col("porosity_fit", f(|r| r.porosity_fit)),
-            col("porosity_fit_se", f(|r| r.porosity_fit_se)),
-            col("k0", f(|r| r.k0)),
-            col("moment_imbalance", f(|r| r.moment_imbalance)),
-            col("cell_area_ratio", f(|r| r.cell_area_ratio)),
-            col("footing_load", f(|r| r.footing_load)),
-            col("footing_target_load", f(|r| r.footing_target_load)),
-            col("footing_peak_load", f(|r| r.footing_peak_load)),
-            col("footing_settlement", f(|r| r.footing_settlement)),
-            col("footing_bottom", f(|r| r.footing_bottom)),
+            col(
+                summary::UNBALANCED_FORCE_RATIO,
+                f(|r| r.unbalanced_force_ratio),
+            ),
+            col(summary::KINETIC_ENERGY_RATIO, f(|r| r.kinetic_energy_ratio)),
+            col(summary::MEAN_OVERLAP_OVER_D, f(|r| r.mean_overlap_over_d)),
+            col(summary::MAX_OVERLAP_OVER_D, f(|r| r.max_overlap_over_d)),
+            col(summary::COORDINATION, f(|r| r.coordination)),
+            col(summary::RATTLER_FRACTION, f(|r| r.rattler_fraction)),
+            col(summary::DT, f(|r| r.dt)),
+            col(summary::KN_USED, f(|r| r.kn_used)),
+            col(summary::KN_PHYSICAL, f(|r| r.kn_physical)),
+            col(summary::GAMMA, f(|r| r.gamma)),
+            col(summary::GAMMA_SE, f(|r| r.gamma_se)),
+            col(summary::HEIGHT_FIT, f(|r| r.height_fit)),
+            col(summary::HEIGHT_FIT_SE, f(|r| r.height_fit_se)),
+            col(summary::POROSITY_FIT, f(|r| r.porosity_fit)),
+            col(summary::POROSITY_FIT_SE, f(|r| r.porosity_fit_se)),
+            col(summary::K0, f(|r| r.k0)),
+            col(summary::MOMENT_IMBALANCE, f(|r| r.moment_imbalance)),
+            col(summary::CELL_AREA_RATIO, f(|r| r.cell_area_ratio)),
+            col(summary::FOOTING_LOAD, f(|r| r.footing_load)),
+            col(summary::FOOTING_TARGET_LOAD, f(|r| r.footing_target_load)),
+            col(summary::FOOTING_PEAK_LOAD, f(|r| r.footing_peak_load)),
+            col(summary::FOOTING_SETTLEMENT, f(|r| r.footing_settlement)),
+            col(summary::FOOTING_BOTTOM, f(|r| r.footing_bottom)),
         ],
     )
 }
@@ -272,17 +311,17 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
 pub fn footing_frame(experiment: u64, h: &[geo_core::LoadRecord]) -> Result<DataFrame, IoError> {
     let f = |g: fn(&geo_core::LoadRecord) -> f64| h.iter().map(g).collect::<Vec<f64>>();
     frame(
-        "footing",
+        &footing::TABLE,
         h.len(),
         vec![
-            col("experiment", vec![experiment; h.len()]),
-            col("time", f(|r| r.time)),
-            col("bottom", f(|r| r.bottom)),
-            col("settlement", f(|r| r.settlement)),
-            col("load", f(|r| r.load)),
-            col("velocity", f(|r| r.velocity)),
+            col(footing::EXPERIMENT, vec![experiment; h.len()]),
+            col(footing::TIME, f(|r| r.time)),
+            col(footing::BOTTOM, f(|r| r.bottom)),
+            col(footing::SETTLEMENT, f(|r| r.settlement)),
+            col(footing::LOAD, f(|r| r.load)),
+            col(footing::VELOCITY, f(|r| r.velocity)),
             col(
-                "contacts",
+                footing::CONTACTS,
                 h.iter().map(|r| r.contacts).collect::<Vec<u32>>(),
             ),
         ],

@@ -1,4 +1,5 @@
-//! The Parquet files of mesogeo, with the columns of `docs/conventions.md`.
+//! The Parquet files of mesogeo, with the columns of `geo_core::schema` (documented in
+//! `docs/output-format.md`).
 //!
 //! Plain Parquet (no extension types, no pandas metadata needed): pandas, pyarrow and polars
 //! read it as is. Every file carries an `experiment` column so parts concatenate. Files are
@@ -12,7 +13,7 @@ mod vtk;
 mod write;
 
 pub use frames::{
-    Summary, contacts_frame, footing_frame, particles_frame, profile_frame, samples_frame,
+    Summary, contacts_frame, footing_frame, frame, particles_frame, profile_frame, samples_frame,
     stress_frame, summary_frame,
 };
 pub use read::{column_f64, read_run};

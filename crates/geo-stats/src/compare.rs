@@ -20,6 +20,7 @@
 //! the expected value when n, the depth (by D/2), the base height and the pressure each move
 //! by their ensemble spread: for gravity alone this is exactly the relative formula above.
 
+use geo_core::schema::{samples, summary};
 use polars::prelude::*;
 
 use crate::StatsError;
@@ -161,9 +162,9 @@ pub fn comparison_rows(
 ) -> Result<Vec<Row>, StatsError> {
     // The regression porosity where the regression exists, else the bulk porosity (a
     // packing too shallow for the regression's slabs).
-    let fitted = f64s(summary, "porosity_fit", "summary")?;
-    let bulk =
-        f64s(summary, "porosity", "summary").unwrap_or_else(|_| vec![f64::NAN; fitted.len()]);
+    let fitted = f64s(summary, summary::POROSITY_FIT, summary::NAME)?;
+    let bulk = f64s(summary, summary::POROSITY, summary::NAME)
+        .unwrap_or_else(|_| vec![f64::NAN; fitted.len()]);
     let porosity: Vec<f64> = fitted
         .iter()
         .zip(&bulk)
@@ -172,27 +173,28 @@ pub fn comparison_rows(
     let k0s = f64s(summary, "k0", "summary")?;
     let (n_mean, n_sd, _) = mean_sd(&porosity);
     let (k0, _, _) = mean_sd(&k0s);
-    let (height, height_sd, _) = mean_sd(&f64s(summary, "height", "summary").unwrap_or_default());
+    let (height, height_sd, _) =
+        mean_sd(&f64s(summary, summary::HEIGHT, summary::NAME).unwrap_or_default());
     if !n_mean.is_finite() {
         return Err(err("summary has no finite porosity_fit or porosity".into()));
     }
     let (bottom, bottom_sd, pressure, pressure_sd) = match p.footing {
         None => (f64::NAN, 0.0, 0.0, 0.0),
         Some(f) => {
-            let (b, b_sd, _) = mean_sd(&f64s(summary, "footing_bottom", "summary")?);
-            let (l, l_sd, _) = mean_sd(&f64s(summary, "footing_load", "summary")?);
+            let (b, b_sd, _) = mean_sd(&f64s(summary, summary::FOOTING_BOTTOM, summary::NAME)?);
+            let (l, l_sd, _) = mean_sd(&f64s(summary, summary::FOOTING_LOAD, summary::NAME)?);
             (b, b_sd, l / f.width, l_sd / f.width)
         }
     };
     // Case 1 pools the points of a row (the field is horizontally homogeneous); under a
     // footing every point has its own theory, so points stay apart.
-    let key = if p.footing.is_none() && samples.column("row").is_ok() {
-        "row"
+    let key = if p.footing.is_none() && samples.column(samples::ROW).is_ok() {
+        samples::ROW
     } else {
-        "point"
+        samples::POINT
     };
-    let points = strings(samples, key, "samples")?;
-    let experiment: Vec<u64> = match samples.column("experiment") {
+    let points = strings(samples, key, samples::NAME)?;
+    let experiment: Vec<u64> = match samples.column(samples::EXPERIMENT) {
         Ok(c) => c
             .cast(&DataType::UInt64)
             .map_err(|e| err(format!("samples.experiment: {e}")))?
@@ -204,13 +206,13 @@ pub fn comparison_rows(
         // Without experiment labels every sample is its own experiment.
         Err(_) => (0..points.len() as u64).collect(),
     };
-    let xs = f64s(samples, "x", "samples").unwrap_or_else(|_| vec![0.0; points.len()]);
-    let depth = f64s(samples, "depth", "samples")?;
-    let area = f64s(samples, "control_area", "samples")?;
+    let xs = f64s(samples, samples::X, samples::NAME).unwrap_or_else(|_| vec![0.0; points.len()]);
+    let depth = f64s(samples, samples::DEPTH, samples::NAME)?;
+    let area = f64s(samples, samples::CONTROL_AREA, samples::NAME)?;
     let comps = [
-        ("sxx", f64s(samples, "sxx", "samples")?),
-        ("szz", f64s(samples, "szz", "samples")?),
-        ("sxz", f64s(samples, "sxz", "samples")?),
+        ("sxx", f64s(samples, samples::SXX, samples::NAME)?),
+        ("szz", f64s(samples, samples::SZZ, samples::NAME)?),
+        ("sxz", f64s(samples, samples::SXZ, samples::NAME)?),
     ];
     let mut names: Vec<String> = points.clone();
     names.sort();
