@@ -253,24 +253,28 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
         );
     } else {
         println!(
-            "{} experiments; extensive stresses in J/m\n{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8} {:>8}",
+            "{} experiments; extensive stresses in J/m; intervals over experiments\n{:<8} {:<4} {:>4} {:>5} {:>6}  {:<34} {:<34} {:<6} {:<11} {:>8} {:>8}",
             r.experiments,
             "point",
             "comp",
+            "G",
             "n",
+            "n_eff",
             "expected mean [interval]",
             "sample mean [95% CI]",
             "within",
             "dist",
             "KS p",
-            "boot p"
+            "KS p eff"
         );
         for r in rows {
             println!(
-                "{:<8} {:<4} {:>5}  {:<34} {:<34} {:<6} {:<11} {:>8.3} {:>8.3}",
+                "{:<8} {:<4} {:>4} {:>5} {:>6.0}  {:<34} {:<34} {:<6} {:<11} {:>8.3} {:>8.3}",
                 r.point,
                 r.component,
+                r.experiments,
                 r.n,
+                r.effective_size,
                 format!(
                     "{:.4e} [{:.4e}, {:.4e}]",
                     r.expected_mean, r.expected_lo, r.expected_hi
@@ -282,7 +286,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
                 if r.within { "yes" } else { "no" },
                 r.fit.family.name(),
                 r.fit.ks_pvalue,
-                r.fit.ks_pvalue_bootstrap
+                r.ks_pvalue_clustered
             );
         }
         println!(

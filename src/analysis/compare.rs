@@ -46,6 +46,11 @@ pub struct Ensemble {
     pub profile: Option<DataFrame>,
 }
 
+/// A text column of `df` as strings (nulls as "").
+pub fn text_column(df: &DataFrame, name: &str) -> Result<Vec<String>, AnalysisError> {
+    strings(df, name, "table")
+}
+
 fn strings(df: &DataFrame, name: &str, what: &str) -> Result<Vec<String>, AnalysisError> {
     let c = df
         .column(name)

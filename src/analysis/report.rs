@@ -9,7 +9,9 @@ use geo_stats::reliability::exceedance_probability;
 use polars::prelude::{Column, DataFrame, NamedFrom, Series};
 
 use super::correlation::RowCorrelation;
-use super::samples::{ReportError, by_point};
+use geo_stats::cluster::{Estimate, Resampling, bootstrap, exceed_mean};
+
+use super::samples::{ReportError, clustered_by_point};
 
 /// An optional column of a table (None when it is absent).
 fn column(df: &DataFrame, name: &str) -> Option<Vec<f64>> {
@@ -85,18 +87,23 @@ pub fn packing_frame(stats: &[Stat]) -> Result<DataFrame, ReportError> {
     DataFrame::new(stats.len(), cols).map_err(|e| ReportError::Table(e.to_string()))
 }
 
-/// Per point and normal component, the fraction of samples above twice the sample mean
-/// (the study's "how often twice the continuum value"; e^-2 = 0.135 for an exponential).
+/// Per point (or pooled row) and normal component, the fraction of samples above twice the
+/// sample mean (the study's "how often twice the continuum value"; e^-2 = 0.135 for an
+/// exponential), with its 95 % experiment-level bootstrap interval.
 pub fn exceed_twice(
     samples: &DataFrame,
     key: &str,
-) -> Result<Vec<(String, &'static str, f64)>, ReportError> {
+) -> Result<Vec<(String, &'static str, Estimate)>, ReportError> {
     let mut out = Vec::new();
     for comp in ["szz", "sxx"] {
-        for (name, x) in by_point(samples, key, comp)? {
-            let (m, _, n) = mean_sd(&x);
-            let above = x.iter().filter(|v| **v > 2.0 * m).count();
-            out.push((name, comp, above as f64 / n.max(1) as f64));
+        for (name, c) in clustered_by_point(samples, key, comp)? {
+            let stat = |x: &[f64]| exceed_mean(x, 2.0);
+            let e = bootstrap(&c, &stat, Resampling::default()).unwrap_or(Estimate {
+                value: stat(&c.pooled()),
+                lo: f64::NAN,
+                hi: f64::NAN,
+            });
+            out.push((name, comp, e));
         }
     }
     Ok(out)
@@ -106,7 +113,7 @@ pub fn exceed_twice(
 pub fn markdown(
     experiments: usize,
     rows: &[Row],
-    twice: &[(String, &'static str, f64)],
+    twice: &[(String, &'static str, Estimate)],
     stats: &[Stat],
     corr: &[RowCorrelation],
     figures: &[std::path::PathBuf],
@@ -158,14 +165,17 @@ pub fn markdown(
         s,
         "\n## Reliability\n\nHow often the stress exceeds its mean: for one grain (eq. 2) and for the \
          total of N grains (Gamma tails, `mesogeo reliability`), beside the ensemble's own \
-         frequency for one grain.\n\n| point | comp | sample P(S > 2 mean) | exponential e^-2 | N = 10: P(total > 1.2 N mean) | N = 100: P(total > 1.2 N mean) |\n|---|---|---|---|---|---|"
+         frequency for one grain (with its 95 % interval over experiments).\n\n| point | comp | sample P(S > 2 mean) [95 % CI] | exponential e^-2 | N = 10: P(total > 1.2 N mean) | N = 100: P(total > 1.2 N mean) |\n|---|---|---|---|---|---|"
     );
     let p10 = exceedance_probability(10, 0.2).unwrap_or(f64::NAN);
     let p100 = exceedance_probability(100, 0.2).unwrap_or(f64::NAN);
-    for (point, comp, frac) in twice {
+    for (point, comp, e) in twice {
         let _ = writeln!(
             s,
-            "| {point} | {comp} | {frac:.4} | {:.4} | {p10:.4} | {p100:.4} |",
+            "| {point} | {comp} | {:.4} [{:.4}, {:.4}] | {:.4} | {p10:.4} | {p100:.4} |",
+            e.value,
+            e.lo,
+            e.hi,
             (-2.0f64).exp()
         );
     }

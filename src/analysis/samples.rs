@@ -30,6 +30,35 @@ pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
 
 /// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
 /// per value of column `key` (`point` or `row`), in name order.
+/// Like [`by_point`], each group's samples clustered by experiment (for experiment-level
+/// intervals; samples without an `experiment` column are each their own experiment).
+pub fn clustered_by_point(
+    samples: &DataFrame,
+    key: &str,
+    comp: &str,
+) -> Result<Vec<(String, geo_stats::cluster::Clustered)>, ReportError> {
+    let points =
+        super::compare::text_column(samples, key).map_err(|e| ReportError::Table(e.to_string()))?;
+    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
+    let ex: Vec<u64> = match geo_io::column_f64(samples, "experiment", Path::new("samples.parquet"))
+    {
+        Ok(v) => v.into_iter().map(|e| e as u64).collect(),
+        Err(_) => (0..values.len() as u64).collect(),
+    };
+    let mut names = points.clone();
+    names.sort();
+    names.dedup();
+    Ok(names
+        .into_iter()
+        .map(|name| {
+            let idx: Vec<usize> = (0..points.len()).filter(|&k| points[k] == name).collect();
+            let v: Vec<f64> = idx.iter().map(|&k| values[k]).collect();
+            let e: Vec<u64> = idx.iter().map(|&k| ex[k]).collect();
+            (name, geo_stats::cluster::Clustered::new(&v, &e))
+        })
+        .collect())
+}
+
 pub fn by_point(
     samples: &DataFrame,
     key: &str,
