@@ -16,7 +16,7 @@
 
 use std::process::Command;
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 

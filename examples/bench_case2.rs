@@ -11,7 +11,7 @@
 //! control point sigma_zz, the shear ratio s and the principal rotation, measured (3 D
 //! window) / theory (evaluated with the run's gamma, H, K0, load and footing position).
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case2_footing.toml");
 

@@ -16,7 +16,7 @@
 //! exchanges whole packings between the variants (the disks of one packing are correlated,
 //! `geo_stats::correlation`: a disk-level p-value would be too small).
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 use mesogeo::geo_stats::compare::mean_sd;
 use mesogeo::geo_stats::fit::ks_two_sample;
 use mesogeo::tradeoff::{Measured, measure};

@@ -26,7 +26,7 @@ use std::fmt::Write as _;
 use std::process::Command;
 use std::time::Instant;
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
 use mesogeo::geo_sim::generate::{DiskInit, triangular_lattice};

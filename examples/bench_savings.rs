@@ -12,7 +12,7 @@
 
 use std::time::Instant;
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
 use mesogeo::geo_sim::generate::triangular_lattice;

@@ -9,8 +9,8 @@
 
 use std::time::Instant;
 
+use mesogeo::SceneConfig;
 use mesogeo::geo_core::{Domain, Snapshot};
-use mesogeo::geo_sim::SceneConfig;
 use mesogeo::geo_stress::{CellKind, Envelope, Tessellation, depth_profile, particle_stresses};
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");

@@ -23,7 +23,7 @@
 
 use std::time::Instant;
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 use mesogeo::geo_sim::backend::dem::DemBackend;
 use mesogeo::geo_sim::backend::{Backend, BackendSettings};
 use mesogeo::geo_sim::generate::pour_cloud;

@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use geo_sim::SceneConfig;
+use crate::SceneConfig;
 
 use crate::{ExperimentError, run_experiment, write_experiment};
 
@@ -84,7 +84,7 @@ pub fn part_dir(dir: &Path, i: u64) -> PathBuf {
 pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), EnsembleError> {
     std::fs::create_dir_all(dir.join("parts")).map_err(|e| io(dir, e))?;
     let scene_path = dir.join("scene.toml");
-    let text = toml::to_string(cfg).map_err(|e| io(&scene_path, e))?;
+    let text = cfg.to_toml().map_err(|e| io(&scene_path, e))?;
     if scene_path.exists() {
         let stored = SceneConfig::load(&scene_path, &[]).map_err(|e| io(&scene_path, e))?;
         if &stored != cfg {

@@ -2,12 +2,14 @@
 
 use std::path::Path;
 
+use crate::scene::Table;
 use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
-use geo_sim::config::Table;
 use geo_sim::scene::footing::{FootingOutcome, footing};
 use geo_sim::scene::pour::{PourOutcome, pour};
-use geo_sim::{Progress, SceneConfig, SimError};
+use geo_sim::{Progress, SimError};
+
+use crate::SceneConfig;
 use geo_stats::theory::unit_weight;
 use geo_stress::{
     Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab, Tessellation,
@@ -258,7 +260,7 @@ pub fn write_experiment(
         path: dir.display().to_string(),
         source,
     })?;
-    let scene = toml::to_string(cfg).map_err(|e| geo_io::IoError::Frame {
+    let scene = cfg.to_toml().map_err(|e| geo_io::IoError::Frame {
         table: "scene",
         message: e.to_string(),
     })?;

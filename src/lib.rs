@@ -15,7 +15,10 @@ pub mod analysis;
 pub mod ensemble;
 mod experiment;
 pub mod points;
+pub mod scene;
 pub mod tradeoff;
+
+pub use scene::SceneConfig;
 
 pub use experiment::{
     Experiment, ExperimentError, FootingMeasures, run_experiment, write_experiment,

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 
 mod compare_cli;
 mod ensemble_cli;

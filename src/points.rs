@@ -8,10 +8,10 @@
 //! of an ensemble samples the same points (as the study did); the theory each sample is
 //! compared with uses that experiment's measured gamma, H, K0 and footing position.
 
+use crate::SceneConfig;
+use crate::scene::Side;
 use geo_io::IoError;
 use geo_sim::ConfigError;
-use geo_sim::SceneConfig;
-use geo_sim::config::Side;
 use geo_stats::theory::{Stress2, gravity, offset_for_ratio, strip_load, unit_weight};
 use geo_stress::{ControlPointSpec, ExtensiveStress, Tessellation, mean_in_rect};
 use polars::prelude::{Column, DataFrame, NamedFrom, Series};

@@ -14,7 +14,7 @@
 //!   and S_zz's CV with their intervals, and the KS distance of the S_zz samples with the
 //!   p-value of a permutation test that shuffles whole experiments between the two rows.
 
-use geo_sim::SceneConfig;
+use crate::SceneConfig;
 use geo_sim::config::{BackendKind, Preset};
 use geo_stats::cluster::{
     Clustered, Estimate, Resampling, bootstrap, bootstrap_difference, cv, ks_distance,

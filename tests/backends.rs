@@ -19,7 +19,7 @@ fn with_backend(kind: &str, extra: &[&str]) -> Vec<String> {
     v
 }
 
-fn scene(n: u32, width: f64, kind: &str, extra: &[&str]) -> mesogeo::geo_sim::SceneConfig {
+fn scene(n: u32, width: f64, kind: &str, extra: &[&str]) -> mesogeo::SceneConfig {
     let o = with_backend(kind, extra);
     let refs: Vec<&str> = o.iter().map(String::as_str).collect();
     small_scene(n, width, &refs)

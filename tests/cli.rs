@@ -198,11 +198,11 @@ fn run_writes_parquet_that_polars_reads_back() {
     }
 }
 
-fn shipped(name: &str) -> mesogeo::geo_sim::SceneConfig {
+fn shipped(name: &str) -> mesogeo::SceneConfig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples")
         .join(name);
-    mesogeo::geo_sim::SceneConfig::load(&path, &[]).expect("shipped scene parses")
+    mesogeo::SceneConfig::load(&path, &[]).expect("shipped scene parses")
 }
 
 #[test]

@@ -44,7 +44,7 @@ fn a_soft_deposition_ends_at_rest_at_full_stiffness() {
 #[test]
 fn rapier_refuses_a_soft_deposition() {
     let text = common::scene_toml("t", 1, 10, 0.1);
-    let e = mesogeo::geo_sim::SceneConfig::from_toml_str(
+    let e = mesogeo::SceneConfig::from_toml_str(
         &text,
         "t",
         &["pour.deposition_stiffness=0.01".to_string()],

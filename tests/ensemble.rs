@@ -165,7 +165,7 @@ fn a_killed_ensemble_resumes_without_torn_or_duplicated_parts() {
 fn in_flight_experiments_are_bounded_by_the_workers() {
     let tmp = tempfile::tempdir().unwrap();
     let text = scene_text();
-    let cfg = mesogeo::geo_sim::SceneConfig::from_toml_str(&text, "ens", &[]).unwrap();
+    let cfg = mesogeo::SceneConfig::from_toml_str(&text, "ens", &[]).unwrap();
     let dir = tmp.path().join("ens");
     let workers = 2;
     let max_in_flight = std::sync::atomic::AtomicUsize::new(0);

@@ -8,8 +8,8 @@
 mod common;
 
 use common::{no_progress, scene_toml};
+use mesogeo::SceneConfig;
 use mesogeo::geo_core::{Boundary, Partner};
-use mesogeo::geo_sim::SceneConfig;
 use mesogeo::geo_sim::scene::footing::{RECORDS_PER_CHECK, footing};
 
 const BACKENDS: [&str; 2] = ["rapier", "dem"];

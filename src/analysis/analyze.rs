@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use geo_sim::SceneConfig;
+use crate::SceneConfig;
 use geo_stats::compare::{CompareParams, FootingParams, Row, comparison_frame, comparison_rows};
 use geo_stats::fit::FitOptions;
 

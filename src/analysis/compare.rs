@@ -16,8 +16,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::SceneConfig;
 use geo_core::schema::{profile, samples, summary};
-use geo_sim::SceneConfig;
 use geo_stats::cluster::{
     Clustered, DISTRIBUTION, Estimate, Resampling, bootstrap_difference_many, bootstrap_many,
     distribution, ks_distance, ks_distance_scaled, mean_difference, permutation_test,

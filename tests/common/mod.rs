@@ -1,7 +1,7 @@
 //! Scenes shared by the workspace tests: small, so that the physics runs in seconds.
 #![allow(dead_code)]
 
-use mesogeo::geo_sim::SceneConfig;
+use mesogeo::SceneConfig;
 
 /// Scene-file text of the Case 1 grains in a narrow box: `n` disks, `width` m wide.
 /// Append `[[control_points]]` or other groups to it as needed.

@@ -8,7 +8,7 @@
 
 use rand::{RngExt, SeedableRng, rngs::Xoshiro256PlusPlus};
 
-use crate::config::SceneConfig;
+use crate::config::SimConfig;
 use crate::error::SimError;
 
 /// A disk before the pour: centre (m) and radius (m).
@@ -20,7 +20,7 @@ pub struct DiskInit {
 }
 
 /// Generates the initial cloud of `cfg.particles.count` disks for `seed`.
-pub fn pour_cloud(cfg: &SceneConfig, seed: u64) -> Result<Vec<DiskInit>, SimError> {
+pub fn pour_cloud(cfg: &SimConfig, seed: u64) -> Result<Vec<DiskInit>, SimError> {
     let p = &cfg.particles;
     let n = p.count as usize;
     let width = cfg.domain.width;
@@ -104,8 +104,8 @@ pub fn triangular_lattice(n: usize, width: f64, d: f64, gap: f64) -> Vec<DiskIni
 mod tests {
     use super::*;
 
-    fn scene(n: u32, width: f64) -> SceneConfig {
-        SceneConfig::from_toml_str(
+    fn scene(n: u32, width: f64) -> SimConfig {
+        SimConfig::from_toml_str(
             &format!(
                 "[particles]\ncount = {n}\ndiameter = 0.01\ndispersion = 0.05\ndensity = 2600\n\
                  youngs_modulus = 1e10\n[domain]\nwidth = {width}\n"

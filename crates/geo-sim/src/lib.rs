@@ -1,6 +1,6 @@
 //! Scene configs, scenes and physics backends of mesogeo.
 //!
-//! Data flow: scene TOML -> [`SceneConfig`] (validated) -> initial cloud ([`generate`]) ->
+//! Data flow: scene TOML -> [`SimConfig`] (validated) -> initial cloud ([`generate`]) ->
 //! a [`Backend`] steps until the rest criterion ([`settle`]) holds -> `geo_core::Snapshot`.
 
 pub mod backend;
@@ -11,6 +11,6 @@ pub mod scene;
 pub mod settle;
 
 pub use backend::Backend;
-pub use config::SceneConfig;
+pub use config::SimConfig;
 pub use error::{ConfigError, SimError};
 pub use settle::Progress;

@@ -10,7 +10,7 @@
 use geo_core::{Disk, Snapshot};
 
 use crate::backend::Backend;
-use crate::config::SceneConfig;
+use crate::config::SimConfig;
 use crate::error::SimError;
 
 /// What a running scene reports at each check.
@@ -47,7 +47,7 @@ pub struct Balance {
 }
 
 impl Balance {
-    pub fn of(s: &Snapshot, cfg: &SceneConfig) -> Self {
+    pub fn of(s: &Snapshot, cfg: &SimConfig) -> Self {
         let p = &cfg.particles;
         let scale = p.mean_mass() * s.gravity * p.diameter;
         let net = s
@@ -66,7 +66,7 @@ impl Balance {
         }
     }
 
-    pub fn holds(&self, cfg: &SceneConfig) -> bool {
+    pub fn holds(&self, cfg: &SimConfig) -> bool {
         self.unbalanced_force_ratio < cfg.settle.unbalanced_force_ratio
             && self.kinetic_energy_ratio < cfg.settle.kinetic_energy_ratio
             && self.net_force_ratio < cfg.settle.net_force_ratio
@@ -149,7 +149,7 @@ pub fn watched_snapshot(backend: &dyn Backend, watch: &Watch) -> Result<Snapshot
 /// Steps `backend` until the criterion holds, or fails at the simulated-time cap.
 pub fn settle(
     backend: &mut dyn Backend,
-    cfg: &SceneConfig,
+    cfg: &SimConfig,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<(Snapshot, Balance), SimError> {
     let start = std::time::Instant::now();
@@ -201,11 +201,11 @@ mod tests {
 
     const G: f64 = 9.81;
 
-    fn cfg() -> SceneConfig {
+    fn cfg() -> SimConfig {
         let text = "[particles]\ncount = 1\ndiameter = 0.01\ndensity = 2600\n\
                     youngs_modulus = 1e10\n[domain]\nwidth = 0.1\n\
                     [settle]\ncheck_interval = 0.01\nmax_sim_time = 0.1\n";
-        SceneConfig::from_toml_str(text, "t", &[]).unwrap()
+        SimConfig::from_toml_str(text, "t", &[]).unwrap()
     }
 
     /// One disk of the scene's mean size on the floor, moving at `v` m/s, with the floor

@@ -9,7 +9,7 @@ pub mod rapier;
 
 use geo_core::{Disk, Footing, Snapshot};
 
-use crate::config::{BackendKind, SceneConfig};
+use crate::config::{BackendKind, SimConfig};
 use crate::error::SimError;
 use crate::generate::DiskInit;
 
@@ -184,11 +184,7 @@ pub(crate) fn snapshot_of(
 }
 
 /// Builds the configured backend around an initial cloud.
-pub fn build(
-    cfg: &SceneConfig,
-    cloud: &[DiskInit],
-    seed: u64,
-) -> Result<Box<dyn Backend>, SimError> {
+pub fn build(cfg: &SimConfig, cloud: &[DiskInit], seed: u64) -> Result<Box<dyn Backend>, SimError> {
     match cfg.backend.kind {
         BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::new(cfg, cloud, seed)?)),
         BackendKind::Dem => Ok(Box::new(dem::DemBackend::new(cfg, cloud, seed)?)),

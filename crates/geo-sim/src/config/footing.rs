@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
 
-use super::{SceneConfig, check, check_half_open};
+use super::{SimConfig, check, check_half_open};
 
 /// Case 2's rigid strip footing and its load servo (the `[footing]` group of docs/scene-reference.md: width,
 /// pressure, speed; the servo's numbers are an extension).
@@ -81,7 +81,7 @@ impl FootingConfig {
     }
 }
 
-impl SceneConfig {
+impl SimConfig {
     pub(super) fn validate_footing(&self, ft: &FootingConfig) -> Result<(), ConfigError> {
         let w = self.domain.width;
         check(

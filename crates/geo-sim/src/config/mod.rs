@@ -1,21 +1,20 @@
 //! Scene files: TOML, unknown keys refused, every value range-checked with its field named.
 //!
-//! One module per group: `[scene]` (here), `[particles]`, `[domain]` and `[gravity]`,
-//! `[pour]`, `[settle]`, `[footing]`, `[[control_points]]` and `[[control_rows]]`,
-//! `[stress]`, `[backend]`, `[output]`, each with its own `validate()`. `--set dotted.key=value`
+//! The groups the simulation reads, one module each: `[scene]` (here), `[particles]`,
+//! `[domain]` and `[gravity]`, `[pour]`, `[settle]`, `[footing]`, `[backend]`, each with its
+//! own `validate()`. The groups only the measurements read (`[[control_points]]`,
+//! `[[control_rows]]`, `[stress]`, `[output]`) live with them in the `mesogeo` facade, whose
+//! scene file holds both. `--set dotted.key=value`
 //! overrides are applied to the parsed document before it is typed, so an override is
 //! checked exactly like a value written in the file.
 
 mod backend;
 mod domain;
 mod footing;
-mod output;
 mod overrides;
 mod particles;
-mod points;
 mod pour;
 mod settle;
-mod stress;
 
 use serde::{Deserialize, Serialize};
 
@@ -24,18 +23,15 @@ use crate::error::ConfigError;
 pub use backend::{BackendConfig, BackendKind, Preset, Rotations};
 pub use domain::{DomainConfig, Gravity};
 pub use footing::FootingConfig;
-pub use output::{OutputConfig, Table};
 pub use overrides::apply_override;
 pub use particles::Particles;
-pub use points::{ControlPoint, ControlRow, Side};
 pub use pour::Pour;
 pub use settle::Settle;
-pub use stress::StressConfig;
 
-/// A validated scene.
+/// The validated groups of a scene that the simulation reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SceneConfig {
+pub struct SimConfig {
     #[serde(default)]
     pub scene: SceneMeta,
     pub particles: Particles,
@@ -50,16 +46,7 @@ pub struct SceneConfig {
     #[serde(default)]
     pub footing: Option<FootingConfig>,
     #[serde(default)]
-    pub control_points: Vec<ControlPoint>,
-    /// Rows (or grids) of points, expanded into named points once per scene.
-    #[serde(default)]
-    pub control_rows: Vec<ControlRow>,
-    #[serde(default)]
-    pub stress: StressConfig,
-    #[serde(default)]
     pub backend: BackendConfig,
-    #[serde(default)]
-    pub output: OutputConfig,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,7 +76,7 @@ impl Default for SceneMeta {
     }
 }
 
-impl SceneConfig {
+impl SimConfig {
     /// Reads, overrides and validates a scene file.
     pub fn load(path: &std::path::Path, overrides: &[String]) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
@@ -113,9 +100,17 @@ impl SceneConfig {
         for arg in overrides {
             apply_override(&mut doc, arg)?;
         }
-        let cfg: SceneConfig = toml::Value::Table(doc)
+        Self::from_table(doc, origin)
+    }
+
+    /// Types and validates a parsed (and overridden) document; `origin` names it in errors.
+    pub fn from_table(doc: toml::Table, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: SimConfig = toml::Value::Table(doc)
             .try_into()
-            .map_err(|e: toml::de::Error| parse_err(&e))?;
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                path: origin.to_string(),
+                message: one_line(&e.to_string()),
+            })?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -127,29 +122,20 @@ impl SceneConfig {
         self.gravity.validate()?;
         self.pour.validate(self.backend.kind)?;
         self.settle.validate()?;
-        points::validate_points(
-            &self.control_points,
-            self.domain.width,
-            self.footing.is_some(),
-        )?;
-        points::validate_rows(&self.control_rows, self)?;
         if let Some(ft) = &self.footing {
             self.validate_footing(ft)?;
         }
-        self.stress.validate()?;
         self.backend.validate()
     }
 }
 
-pub(super) fn one_line(s: &str) -> String {
+/// Folds a multi-line parser message into one line.
+pub fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-pub(super) fn out_of_range(
-    field: &str,
-    value: impl std::fmt::Display,
-    allowed: &str,
-) -> ConfigError {
+/// The error of a value out of its range, naming the field and what is allowed.
+pub fn out_of_range(field: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
     ConfigError::OutOfRange {
         field: field.to_string(),
         value: value.to_string(),
@@ -167,18 +153,12 @@ fn require(ok: bool, field: &str, v: f64, allowed: &str) -> Result<(), ConfigErr
 }
 
 /// `lo <= v <= hi`, finite.
-pub(super) fn check(
-    field: &str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    allowed: &str,
-) -> Result<(), ConfigError> {
+pub fn check(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), ConfigError> {
     require(v.is_finite() && v >= lo && v <= hi, field, v, allowed)
 }
 
 /// `lo <= v < hi`, finite.
-pub(super) fn check_half_open(
+pub fn check_half_open(
     field: &str,
     v: f64,
     lo: f64,
@@ -189,13 +169,7 @@ pub(super) fn check_half_open(
 }
 
 /// `lo <= v <= hi` for a count given as f64.
-pub(super) fn check_u(
-    field: &str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    allowed: &str,
-) -> Result<(), ConfigError> {
+pub fn check_u(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<(), ConfigError> {
     require(v >= lo && v <= hi, field, v, allowed)
 }
 
@@ -215,7 +189,7 @@ mod tests {
 
     #[test]
     fn minimal_scene_gets_defaults() {
-        let c = SceneConfig::from_toml_str(MIN, "t", &[]).unwrap();
+        let c = SimConfig::from_toml_str(MIN, "t", &[]).unwrap();
         assert_eq!(c.gravity.g, 9.81);
         assert_eq!(c.settle.unbalanced_force_ratio, 0.01);
         assert_eq!(c.backend.kind, BackendKind::Rapier);
@@ -223,42 +197,41 @@ mod tests {
 
     #[test]
     fn override_sets_nested_and_indexed_values() {
-        let text = format!(
-            "{MIN}\n[[control_points]]\nname = \"C\"\nx = 0.0\ndepth = 0.02\narea = 2.5e-5\n"
-        );
-        let c = SceneConfig::from_toml_str(
-            &text,
+        let c = SimConfig::from_toml_str(
+            MIN,
             "t",
             &[
                 "particles.count=20".into(),
-                "control_points.0.depth=0.03".into(),
                 "backend.preset=accurate".into(),
             ],
         )
         .unwrap();
         assert_eq!(c.particles.count, 20);
-        assert_eq!(c.control_points[0].depth, 0.03);
         assert_eq!(c.backend.preset, Preset::Accurate);
+        // An array element by its index, on the raw document (the facade's point sets).
+        let mut doc: toml::Table = "[[p]]\nd = 0.02\n".parse().unwrap();
+        apply_override(&mut doc, "p.0.d=0.03").unwrap();
+        assert_eq!(doc["p"][0]["d"].as_float(), Some(0.03));
     }
 
     #[test]
     fn errors_name_the_field() {
-        let e = SceneConfig::from_toml_str(MIN, "t", &["particles.dispersion=1.0".into()])
+        let e = SimConfig::from_toml_str(MIN, "t", &["particles.dispersion=1.0".into()])
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("particles.dispersion") && e.contains("< 1"),
             "{e}"
         );
-        let e = SceneConfig::from_toml_str(MIN, "t", &["particles.colour=3".into()])
+        let e = SimConfig::from_toml_str(MIN, "t", &["particles.colour=3".into()])
             .unwrap_err()
             .to_string();
         assert!(e.contains("colour"), "{e}");
-        let e = SceneConfig::from_toml_str(MIN, "t", &["backend.kind=lammps".into()])
+        let e = SimConfig::from_toml_str(MIN, "t", &["backend.kind=lammps".into()])
             .unwrap_err()
             .to_string();
         assert!(e.contains("lammps") && e.contains("rapier"), "{e}");
-        let e = SceneConfig::from_toml_str(MIN, "t", &["nokey".into()])
+        let e = SimConfig::from_toml_str(MIN, "t", &["nokey".into()])
             .unwrap_err()
             .to_string();
         assert!(e.contains("dotted.key=value"), "{e}");

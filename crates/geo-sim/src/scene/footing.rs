@@ -16,7 +16,7 @@
 use geo_core::{Footing, LoadRecord, Snapshot};
 
 use crate::backend::FootingReading;
-use crate::config::{FootingConfig, SceneConfig};
+use crate::config::{FootingConfig, SimConfig};
 use crate::error::SimError;
 use crate::scene::pour::{PourOutcome, deposit};
 use crate::scene::servo::Servo;
@@ -51,7 +51,7 @@ pub struct FootingOutcome {
 
 /// Pours, settles, loads and settles again one experiment with `seed`.
 pub fn footing(
-    cfg: &SceneConfig,
+    cfg: &SimConfig,
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<FootingOutcome, SimError> {

@@ -3,7 +3,7 @@
 use geo_core::Snapshot;
 
 use crate::backend::{self, Backend};
-use crate::config::SceneConfig;
+use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::generate::pour_cloud;
 use crate::settle::{Balance, Progress, settle};
@@ -26,7 +26,7 @@ pub struct PourOutcome {
 
 /// Pours and settles one experiment with `seed`.
 pub fn pour(
-    cfg: &SceneConfig,
+    cfg: &SimConfig,
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<PourOutcome, SimError> {
@@ -35,7 +35,7 @@ pub fn pour(
 
 /// Pours and settles, and hands back the backend for a scene that goes on (the footing).
 pub(crate) fn deposit(
-    cfg: &SceneConfig,
+    cfg: &SimConfig,
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<(Box<dyn Backend>, PourOutcome), SimError> {

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::*;
 
 impl DemBackend {
-    pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
+    pub fn new(cfg: &SimConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
         let p = &cfg.particles;
         let b = &cfg.backend;
         let kn = p.youngs_modulus * THICKNESS;

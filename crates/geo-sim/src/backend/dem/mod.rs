@@ -37,7 +37,7 @@ use self::sweep::Layout;
 use self::walls::*;
 use super::rapier::tuning::THICKNESS;
 use super::{Backend, FootingReading, ServoFn};
-use crate::config::{Preset, Rotations, SceneConfig};
+use crate::config::{Preset, Rotations, SimConfig};
 use crate::error::{ConfigError, SimError};
 use crate::generate::DiskInit;
 

@@ -4,12 +4,12 @@
 use super::*;
 use crate::generate::pour_cloud;
 
-fn scene(extra: &[&str]) -> SceneConfig {
+fn scene(extra: &[&str]) -> SimConfig {
     let text = "[particles]\ncount = 2\ndiameter = 0.01\ndensity = 2600\n\
                 youngs_modulus = 1e7\nfriction_angle = 0.5235987755982988\n\
                 [domain]\nwidth = 0.2\n[backend]\nkind = \"dem\"\n";
     let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-    SceneConfig::from_toml_str(text, "t", &o).unwrap()
+    SimConfig::from_toml_str(text, "t", &o).unwrap()
 }
 
 /// Rebound over approach speed of two disks meeting head-on without gravity.

@@ -21,7 +21,7 @@ use rapier2d_f64::prelude::*;
 
 use self::tuning::RapierTuning;
 use super::{Backend, FootingReading};
-use crate::config::{Rotations, SceneConfig};
+use crate::config::{Rotations, SimConfig};
 use crate::error::SimError;
 use crate::generate::DiskInit;
 
@@ -63,7 +63,7 @@ struct RapierFooting {
 }
 
 impl RapierBackend {
-    pub fn new(cfg: &SceneConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
+    pub fn new(cfg: &SimConfig, cloud: &[DiskInit], seed: u64) -> Result<Self, SimError> {
         let tuning = RapierTuning::from_scene(cfg);
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, -cfg.gravity.g);
@@ -430,12 +430,12 @@ mod tests {
     use super::*;
     use crate::generate::DiskInit;
 
-    fn one_disk_scene(extra: &[&str]) -> SceneConfig {
+    fn one_disk_scene(extra: &[&str]) -> SimConfig {
         let text = "[particles]\ncount = 1\ndiameter = 0.01\ndensity = 2600\n\
                     youngs_modulus = 1e10\nfriction_angle = 0.5235987755982988\n\
                     [domain]\nwidth = 0.05\n";
         let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-        SceneConfig::from_toml_str(text, "t", &o).unwrap()
+        SimConfig::from_toml_str(text, "t", &o).unwrap()
     }
 
     /// Pushes a disk resting on the floor sideways at its centre with F = 0.3 m g for 0.2 s

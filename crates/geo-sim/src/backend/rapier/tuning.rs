@@ -32,7 +32,7 @@
 //! overlap ~ 2e-8 m. Settings are verified by the tests (disk on the floor, pile heights) and
 //! by `examples/bench_case1.rs`.
 
-use crate::config::{Preset, SceneConfig};
+use crate::config::{Preset, SimConfig};
 
 /// The out-of-plane thickness every 2D quantity is per, m.
 pub const THICKNESS: f64 = 1.0;
@@ -97,7 +97,7 @@ pub struct RapierTuning {
 }
 
 impl RapierTuning {
-    pub fn from_scene(cfg: &SceneConfig) -> Self {
+    pub fn from_scene(cfg: &SimConfig) -> Self {
         let base = PresetSettings::of(cfg.backend.preset);
         let dt = cfg.backend.dt.unwrap_or(base.dt);
         let iterations = cfg.backend.iterations.unwrap_or(base.iterations);
@@ -136,11 +136,11 @@ impl RapierTuning {
 mod tests {
     use super::*;
 
-    fn case1(extra: &[&str]) -> SceneConfig {
+    fn case1(extra: &[&str]) -> SimConfig {
         let text = "[particles]\ncount = 5000\ndiameter = 0.01\ndispersion = 0.05\n\
                     density = 2600\nyoungs_modulus = 1e10\n[domain]\nwidth = 1.0\n";
         let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-        SceneConfig::from_toml_str(text, "t", &o).unwrap()
+        SimConfig::from_toml_str(text, "t", &o).unwrap()
     }
 
     #[test]

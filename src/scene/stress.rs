@@ -2,10 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::check;
 use geo_core::CellKind;
+use geo_sim::config::check;
 
-use crate::error::ConfigError;
+use geo_sim::ConfigError;
 
 /// How stresses are homogenised (an extension of `docs/conventions.md`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -4,9 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use geo_core::ControlPointSpec;
 
-use crate::error::ConfigError;
+use geo_sim::ConfigError;
 
-use super::{check, out_of_range};
+use geo_sim::config::{check, out_of_range};
 
 /// A named point where the extensive stress is sampled. Either `x` is given, or (footing
 /// scene only) `ratio` and `side`: the point then sits where the Flamant strip load raises
@@ -177,12 +177,13 @@ impl ControlRow {
 /// one column, depths and area in range, and no expanded name clashing with a point's.
 pub(super) fn validate_rows(
     rows: &[ControlRow],
-    cfg: &super::SceneConfig,
+    points: &[ControlPoint],
+    cfg: &geo_sim::SimConfig,
 ) -> Result<(), ConfigError> {
     let width = cfg.domain.width;
     let d = cfg.particles.diameter;
     let mut names: std::collections::HashSet<String> =
-        cfg.control_points.iter().map(|c| c.name.clone()).collect();
+        points.iter().map(|c| c.name.clone()).collect();
     for (k, r) in rows.iter().enumerate() {
         let f = |name: &str| format!("control_rows[{k}].{name}");
         if r.name.trim().is_empty() || r.name.contains('@') {
