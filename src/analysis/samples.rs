@@ -64,28 +64,8 @@ pub fn by_point(
     key: &str,
     comp: &str,
 ) -> Result<Vec<(String, Vec<f64>)>, ReportError> {
-    let points: Vec<String> = samples
-        .column(key)
-        .map_err(|_| ReportError::Table(format!("samples has no column {key:?}")))?
-        .str()
-        .map_err(|e| ReportError::Table(e.to_string()))?
-        .iter()
-        .map(|v| v.unwrap_or("").to_string())
-        .collect();
-    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
-    let mut names = points.clone();
-    names.sort();
-    names.dedup();
-    Ok(names
+    Ok(clustered_by_point(samples, key, comp)?
         .into_iter()
-        .map(|name| {
-            let v = values
-                .iter()
-                .zip(&points)
-                .filter(|(x, p)| **p == name && x.is_finite())
-                .map(|(x, _)| *x)
-                .collect();
-            (name, v)
-        })
+        .map(|(name, c)| (name, c.pooled()))
         .collect())
 }

@@ -12,7 +12,7 @@ mod stress;
 
 use serde::{Deserialize, Serialize};
 
-use geo_sim::config::{apply_override, one_line};
+use geo_sim::config::{one_line, parse_document, read_scene_text};
 use geo_sim::{ConfigError, SimConfig};
 
 pub use output::{OutputConfig, Table};
@@ -65,10 +65,7 @@ impl std::ops::DerefMut for SceneConfig {
 impl SceneConfig {
     /// Reads, overrides and validates a scene file.
     pub fn load(path: &std::path::Path, overrides: &[String]) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = read_scene_text(path)?;
         Self::from_toml_str(&text, &path.display().to_string(), overrides)
     }
 
@@ -82,10 +79,7 @@ impl SceneConfig {
             path: origin.to_string(),
             message: one_line(&e.to_string()),
         };
-        let mut doc: toml::Table = text.parse().map_err(|e| parse_err(&e))?;
-        for arg in overrides {
-            apply_override(&mut doc, arg)?;
-        }
+        let mut doc = parse_document(text, origin, overrides)?;
         let mut ours = toml::Table::new();
         for k in SECTIONS {
             if let Some(v) = doc.remove(k) {

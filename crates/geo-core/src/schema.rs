@@ -34,772 +34,179 @@ impl Table {
     }
 }
 
-/// `particles.parquet`: one row per disk.
-pub mod particles {
-    use super::{Column, Dtype, Table};
+/// One table's module: `NAME`, a constant per column holding its name, and `TABLE`.
+macro_rules! table {
+    ($(#[$doc:meta])* $table:ident { $($konst:ident = $name:literal: $dtype:ident, $unit:literal;)* }) => {
+        $(#[$doc])*
+        pub mod $table {
+            use super::{Column, Dtype, Table};
 
-    pub const NAME: &str = "particles";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const ID: &str = "id";
-    pub const X: &str = "x";
-    pub const Z: &str = "z";
-    pub const RADIUS: &str = "radius";
-    pub const MASS: &str = "mass";
-    pub const VX: &str = "vx";
-    pub const VZ: &str = "vz";
-    pub const OMEGA: &str = "omega";
+            pub const NAME: &str = stringify!($table);
+            $(pub const $konst: &str = $name;)*
 
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: ID,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-            Column {
-                name: X,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: Z,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: RADIUS,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: MASS,
-                dtype: Dtype::F64,
-                unit: "kg/m",
-            },
-            Column {
-                name: VX,
-                dtype: Dtype::F64,
-                unit: "m/s",
-            },
-            Column {
-                name: VZ,
-                dtype: Dtype::F64,
-                unit: "m/s",
-            },
-            Column {
-                name: OMEGA,
-                dtype: Dtype::F64,
-                unit: "rad/s",
-            },
-        ],
+            pub const TABLE: Table = Table {
+                name: NAME,
+                columns: &[$(Column { name: $konst, dtype: Dtype::$dtype, unit: $unit }),*],
+            };
+        }
     };
 }
 
-/// `contacts.parquet`: one row per force-carrying contact (a disk pair once, i < j).
-pub mod contacts {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "contacts";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const I: &str = "i";
-    pub const J: &str = "j";
-    pub const PX: &str = "px";
-    pub const PZ: &str = "pz";
-    pub const NX: &str = "nx";
-    pub const NZ: &str = "nz";
-    pub const FN: &str = "fn";
-    pub const FT: &str = "ft";
-    pub const OVERLAP: &str = "overlap";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: I,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-            Column {
-                name: J,
-                dtype: Dtype::I64,
-                unit: "-",
-            },
-            Column {
-                name: PX,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: PZ,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: NX,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: NZ,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: FN,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: FT,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: OVERLAP,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-        ],
-    };
+table! {
+    /// `particles.parquet`: one row per disk.
+    particles {
+        EXPERIMENT = "experiment": U64, "-";
+        ID = "id": U32, "-";
+        X = "x": F64, "m";
+        Z = "z": F64, "m";
+        RADIUS = "radius": F64, "m";
+        MASS = "mass": F64, "kg/m";
+        VX = "vx": F64, "m/s";
+        VZ = "vz": F64, "m/s";
+        OMEGA = "omega": F64, "rad/s";
+    }
 }
 
-/// `stress.parquet`: one row per disk: its extensive stress.
-pub mod stress {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "stress";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const ID: &str = "id";
-    pub const X: &str = "x";
-    pub const Z: &str = "z";
-    pub const DEPTH: &str = "depth";
-    pub const CELL_AREA: &str = "cell_area";
-    pub const SXX: &str = "sxx";
-    pub const SZZ: &str = "szz";
-    pub const SXZ: &str = "sxz";
-    pub const SZX: &str = "szx";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: ID,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-            Column {
-                name: X,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: Z,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: DEPTH,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: CELL_AREA,
-                dtype: Dtype::F64,
-                unit: "m^2",
-            },
-            Column {
-                name: SXX,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SZZ,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SXZ,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SZX,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-        ],
-    };
+table! {
+    /// `contacts.parquet`: one row per force-carrying contact (a disk pair once, i < j).
+    contacts {
+        EXPERIMENT = "experiment": U64, "-";
+        I = "i": U32, "-";
+        J = "j": I64, "-";
+        PX = "px": F64, "m";
+        PZ = "pz": F64, "m";
+        NX = "nx": F64, "-";
+        NZ = "nz": F64, "-";
+        FN = "fn": F64, "N/m";
+        FT = "ft": F64, "N/m";
+        OVERLAP = "overlap": F64, "m";
+    }
 }
 
-/// `samples.parquet`: one row per control point: the extensive stress of its control volume.
-pub mod samples {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "samples";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const POINT: &str = "point";
-    pub const SET: &str = "set";
-    pub const ROW: &str = "row";
-    pub const X: &str = "x";
-    pub const DEPTH: &str = "depth";
-    pub const Z: &str = "z";
-    pub const ID: &str = "id";
-    pub const CELL_AREA: &str = "cell_area";
-    pub const CONTROL_AREA: &str = "control_area";
-    pub const DISTANCE: &str = "distance";
-    pub const SXX: &str = "sxx";
-    pub const SZZ: &str = "szz";
-    pub const SXZ: &str = "sxz";
-    pub const SZX: &str = "szx";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: POINT,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: SET,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: ROW,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: X,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: DEPTH,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: Z,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: ID,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-            Column {
-                name: CELL_AREA,
-                dtype: Dtype::F64,
-                unit: "m^2",
-            },
-            Column {
-                name: CONTROL_AREA,
-                dtype: Dtype::F64,
-                unit: "m^2",
-            },
-            Column {
-                name: DISTANCE,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: SXX,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SZZ,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SXZ,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-            Column {
-                name: SZX,
-                dtype: Dtype::F64,
-                unit: "J/m",
-            },
-        ],
-    };
+table! {
+    /// `stress.parquet`: one row per disk: its extensive stress.
+    stress {
+        EXPERIMENT = "experiment": U64, "-";
+        ID = "id": U32, "-";
+        X = "x": F64, "m";
+        Z = "z": F64, "m";
+        DEPTH = "depth": F64, "m";
+        CELL_AREA = "cell_area": F64, "m^2";
+        SXX = "sxx": F64, "J/m";
+        SZZ = "szz": F64, "J/m";
+        SXZ = "sxz": F64, "J/m";
+        SZX = "szx": F64, "J/m";
+    }
 }
 
-/// `profile.parquet`: one row per horizontal slab: mean stresses.
-pub mod profile {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "profile";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const Z_LO: &str = "z_lo";
-    pub const Z_HI: &str = "z_hi";
-    pub const DEPTH: &str = "depth";
-    pub const AREA: &str = "area";
-    pub const SXX: &str = "sxx";
-    pub const SZZ: &str = "szz";
-    pub const SXZ: &str = "sxz";
-    pub const SZX: &str = "szx";
-    pub const K0: &str = "k0";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: Z_LO,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: Z_HI,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: DEPTH,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: AREA,
-                dtype: Dtype::F64,
-                unit: "m^2",
-            },
-            Column {
-                name: SXX,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: SZZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: SXZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: SZX,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: K0,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-        ],
-    };
+table! {
+    /// `samples.parquet`: one row per control point: the extensive stress of its control volume.
+    samples {
+        EXPERIMENT = "experiment": U64, "-";
+        POINT = "point": Str, "-";
+        SET = "set": Str, "-";
+        ROW = "row": Str, "-";
+        X = "x": F64, "m";
+        DEPTH = "depth": F64, "m";
+        Z = "z": F64, "m";
+        ID = "id": U32, "-";
+        CELL_AREA = "cell_area": F64, "m^2";
+        CONTROL_AREA = "control_area": F64, "m^2";
+        DISTANCE = "distance": F64, "m";
+        SXX = "sxx": F64, "J/m";
+        SZZ = "szz": F64, "J/m";
+        SXZ = "sxz": F64, "J/m";
+        SZX = "szx": F64, "J/m";
+    }
 }
 
-/// `summary.parquet`: one row per experiment.
-pub mod summary {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "summary";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const SEED: &str = "seed";
-    pub const SCENE: &str = "scene";
-    pub const BACKEND: &str = "backend";
-    pub const PRESET: &str = "preset";
-    pub const PARTICLES: &str = "particles";
-    pub const HEIGHT: &str = "height";
-    pub const POROSITY: &str = "porosity";
-    pub const STEPS: &str = "steps";
-    pub const SIM_TIME: &str = "sim_time";
-    pub const WALL_TIME: &str = "wall_time";
-    pub const FLOOR_REACTION_OVER_WEIGHT: &str = "floor_reaction_over_weight";
-    pub const UNBALANCED_FORCE_RATIO: &str = "unbalanced_force_ratio";
-    pub const KINETIC_ENERGY_RATIO: &str = "kinetic_energy_ratio";
-    pub const MEAN_OVERLAP_OVER_D: &str = "mean_overlap_over_d";
-    pub const MAX_OVERLAP_OVER_D: &str = "max_overlap_over_d";
-    pub const COORDINATION: &str = "coordination";
-    pub const RATTLER_FRACTION: &str = "rattler_fraction";
-    pub const DT: &str = "dt";
-    pub const KN_USED: &str = "kn_used";
-    pub const KN_PHYSICAL: &str = "kn_physical";
-    pub const GAMMA: &str = "gamma";
-    pub const GAMMA_SE: &str = "gamma_se";
-    pub const HEIGHT_FIT: &str = "height_fit";
-    pub const HEIGHT_FIT_SE: &str = "height_fit_se";
-    pub const POROSITY_FIT: &str = "porosity_fit";
-    pub const POROSITY_FIT_SE: &str = "porosity_fit_se";
-    pub const K0: &str = "k0";
-    pub const MOMENT_IMBALANCE: &str = "moment_imbalance";
-    pub const CELL_AREA_RATIO: &str = "cell_area_ratio";
-    pub const FOOTING_LOAD: &str = "footing_load";
-    pub const FOOTING_TARGET_LOAD: &str = "footing_target_load";
-    pub const FOOTING_PEAK_LOAD: &str = "footing_peak_load";
-    pub const FOOTING_SETTLEMENT: &str = "footing_settlement";
-    pub const FOOTING_BOTTOM: &str = "footing_bottom";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: SEED,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: SCENE,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: BACKEND,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: PRESET,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: PARTICLES,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-            Column {
-                name: HEIGHT,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: POROSITY,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: STEPS,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: SIM_TIME,
-                dtype: Dtype::F64,
-                unit: "s",
-            },
-            Column {
-                name: WALL_TIME,
-                dtype: Dtype::F64,
-                unit: "s",
-            },
-            Column {
-                name: FLOOR_REACTION_OVER_WEIGHT,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: UNBALANCED_FORCE_RATIO,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: KINETIC_ENERGY_RATIO,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: MEAN_OVERLAP_OVER_D,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: MAX_OVERLAP_OVER_D,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: COORDINATION,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: RATTLER_FRACTION,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: DT,
-                dtype: Dtype::F64,
-                unit: "s",
-            },
-            Column {
-                name: KN_USED,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: KN_PHYSICAL,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: GAMMA,
-                dtype: Dtype::F64,
-                unit: "N/m^3",
-            },
-            Column {
-                name: GAMMA_SE,
-                dtype: Dtype::F64,
-                unit: "N/m^3",
-            },
-            Column {
-                name: HEIGHT_FIT,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: HEIGHT_FIT_SE,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: POROSITY_FIT,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: POROSITY_FIT_SE,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: K0,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: MOMENT_IMBALANCE,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: CELL_AREA_RATIO,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: FOOTING_LOAD,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: FOOTING_TARGET_LOAD,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: FOOTING_PEAK_LOAD,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: FOOTING_SETTLEMENT,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: FOOTING_BOTTOM,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-        ],
-    };
+table! {
+    /// `profile.parquet`: one row per horizontal slab: mean stresses.
+    profile {
+        EXPERIMENT = "experiment": U64, "-";
+        Z_LO = "z_lo": F64, "m";
+        Z_HI = "z_hi": F64, "m";
+        DEPTH = "depth": F64, "m";
+        AREA = "area": F64, "m^2";
+        SXX = "sxx": F64, "Pa";
+        SZZ = "szz": F64, "Pa";
+        SXZ = "sxz": F64, "Pa";
+        SZX = "szx": F64, "Pa";
+        K0 = "k0": F64, "-";
+    }
 }
 
-/// `footing.parquet`: one row per record of the footing (Case 2).
-pub mod footing {
-    use super::{Column, Dtype, Table};
-
-    pub const NAME: &str = "footing";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const TIME: &str = "time";
-    pub const BOTTOM: &str = "bottom";
-    pub const SETTLEMENT: &str = "settlement";
-    pub const LOAD: &str = "load";
-    pub const VELOCITY: &str = "velocity";
-    pub const CONTACTS: &str = "contacts";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: TIME,
-                dtype: Dtype::F64,
-                unit: "s",
-            },
-            Column {
-                name: BOTTOM,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: SETTLEMENT,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: LOAD,
-                dtype: Dtype::F64,
-                unit: "N/m",
-            },
-            Column {
-                name: VELOCITY,
-                dtype: Dtype::F64,
-                unit: "m/s",
-            },
-            Column {
-                name: CONTACTS,
-                dtype: Dtype::U32,
-                unit: "-",
-            },
-        ],
-    };
+table! {
+    /// `summary.parquet`: one row per experiment.
+    summary {
+        EXPERIMENT = "experiment": U64, "-";
+        SEED = "seed": U64, "-";
+        SCENE = "scene": Str, "-";
+        BACKEND = "backend": Str, "-";
+        PRESET = "preset": Str, "-";
+        PARTICLES = "particles": U32, "-";
+        HEIGHT = "height": F64, "m";
+        POROSITY = "porosity": F64, "-";
+        STEPS = "steps": U64, "-";
+        SIM_TIME = "sim_time": F64, "s";
+        WALL_TIME = "wall_time": F64, "s";
+        FLOOR_REACTION_OVER_WEIGHT = "floor_reaction_over_weight": F64, "-";
+        UNBALANCED_FORCE_RATIO = "unbalanced_force_ratio": F64, "-";
+        KINETIC_ENERGY_RATIO = "kinetic_energy_ratio": F64, "-";
+        MEAN_OVERLAP_OVER_D = "mean_overlap_over_d": F64, "-";
+        MAX_OVERLAP_OVER_D = "max_overlap_over_d": F64, "-";
+        COORDINATION = "coordination": F64, "-";
+        RATTLER_FRACTION = "rattler_fraction": F64, "-";
+        DT = "dt": F64, "s";
+        KN_USED = "kn_used": F64, "N/m";
+        KN_PHYSICAL = "kn_physical": F64, "N/m";
+        GAMMA = "gamma": F64, "N/m^3";
+        GAMMA_SE = "gamma_se": F64, "N/m^3";
+        HEIGHT_FIT = "height_fit": F64, "m";
+        HEIGHT_FIT_SE = "height_fit_se": F64, "m";
+        POROSITY_FIT = "porosity_fit": F64, "-";
+        POROSITY_FIT_SE = "porosity_fit_se": F64, "-";
+        K0 = "k0": F64, "-";
+        MOMENT_IMBALANCE = "moment_imbalance": F64, "-";
+        CELL_AREA_RATIO = "cell_area_ratio": F64, "-";
+        FOOTING_LOAD = "footing_load": F64, "N/m";
+        FOOTING_TARGET_LOAD = "footing_target_load": F64, "N/m";
+        FOOTING_PEAK_LOAD = "footing_peak_load": F64, "N/m";
+        FOOTING_SETTLEMENT = "footing_settlement": F64, "m";
+        FOOTING_BOTTOM = "footing_bottom": F64, "m";
+    }
 }
 
-/// `control.parquet`: one row per control point: homogenised stress beside theory.
-pub mod control {
-    use super::{Column, Dtype, Table};
+table! {
+    /// `footing.parquet`: one row per record of the footing (Case 2).
+    footing {
+        EXPERIMENT = "experiment": U64, "-";
+        TIME = "time": F64, "s";
+        BOTTOM = "bottom": F64, "m";
+        SETTLEMENT = "settlement": F64, "m";
+        LOAD = "load": F64, "N/m";
+        VELOCITY = "velocity": F64, "m/s";
+        CONTACTS = "contacts": U32, "-";
+    }
+}
 
-    pub const NAME: &str = "control";
-    pub const EXPERIMENT: &str = "experiment";
-    pub const POINT: &str = "point";
-    pub const X: &str = "x";
-    pub const DEPTH: &str = "depth";
-    pub const WINDOW: &str = "window";
-    pub const SXX: &str = "sxx";
-    pub const SZZ: &str = "szz";
-    pub const SXZ: &str = "sxz";
-    pub const S: &str = "s";
-    pub const ROTATION: &str = "rotation";
-    pub const THEORY_SXX: &str = "theory_sxx";
-    pub const THEORY_SZZ: &str = "theory_szz";
-    pub const THEORY_SXZ: &str = "theory_sxz";
-    pub const THEORY_S: &str = "theory_s";
-    pub const THEORY_ROTATION: &str = "theory_rotation";
-
-    pub const TABLE: Table = Table {
-        name: NAME,
-        columns: &[
-            Column {
-                name: EXPERIMENT,
-                dtype: Dtype::U64,
-                unit: "-",
-            },
-            Column {
-                name: POINT,
-                dtype: Dtype::Str,
-                unit: "-",
-            },
-            Column {
-                name: X,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: DEPTH,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: WINDOW,
-                dtype: Dtype::F64,
-                unit: "m",
-            },
-            Column {
-                name: SXX,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: SZZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: SXZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: S,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: ROTATION,
-                dtype: Dtype::F64,
-                unit: "deg",
-            },
-            Column {
-                name: THEORY_SXX,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: THEORY_SZZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: THEORY_SXZ,
-                dtype: Dtype::F64,
-                unit: "Pa",
-            },
-            Column {
-                name: THEORY_S,
-                dtype: Dtype::F64,
-                unit: "-",
-            },
-            Column {
-                name: THEORY_ROTATION,
-                dtype: Dtype::F64,
-                unit: "deg",
-            },
-        ],
-    };
+table! {
+    /// `control.parquet`: one row per control point: homogenised stress beside theory.
+    control {
+        EXPERIMENT = "experiment": U64, "-";
+        POINT = "point": Str, "-";
+        X = "x": F64, "m";
+        DEPTH = "depth": F64, "m";
+        WINDOW = "window": F64, "m";
+        SXX = "sxx": F64, "Pa";
+        SZZ = "szz": F64, "Pa";
+        SXZ = "sxz": F64, "Pa";
+        S = "s": F64, "-";
+        ROTATION = "rotation": F64, "deg";
+        THEORY_SXX = "theory_sxx": F64, "Pa";
+        THEORY_SZZ = "theory_szz": F64, "Pa";
+        THEORY_SXZ = "theory_sxz": F64, "Pa";
+        THEORY_S = "theory_s": F64, "-";
+        THEORY_ROTATION = "theory_rotation": F64, "deg";
+    }
 }

@@ -76,31 +76,41 @@ impl Default for SceneMeta {
     }
 }
 
-impl SimConfig {
-    /// Reads, overrides and validates a scene file.
-    pub fn load(path: &std::path::Path, overrides: &[String]) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &path.display().to_string(), overrides)
-    }
+/// A scene file's text, or the error naming the file.
+pub fn read_scene_text(path: &std::path::Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
 
+/// Parses scene text into a TOML document and applies the `--set` overrides to it, so that
+/// an override is typed and checked like a value in the file; `origin` names it in errors.
+pub fn parse_document(
+    text: &str,
+    origin: &str,
+    overrides: &[String],
+) -> Result<toml::Table, ConfigError> {
+    let mut doc: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse {
+            path: origin.to_string(),
+            message: one_line(&e.to_string()),
+        })?;
+    for arg in overrides {
+        apply_override(&mut doc, arg)?;
+    }
+    Ok(doc)
+}
+
+impl SimConfig {
     /// Parses a scene from TOML text; `origin` names it in errors.
     pub fn from_toml_str(
         text: &str,
         origin: &str,
         overrides: &[String],
     ) -> Result<Self, ConfigError> {
-        let parse_err = |e: &dyn std::fmt::Display| ConfigError::Parse {
-            path: origin.to_string(),
-            message: one_line(&e.to_string()),
-        };
-        let mut doc: toml::Table = text.parse().map_err(|e| parse_err(&e))?;
-        for arg in overrides {
-            apply_override(&mut doc, arg)?;
-        }
-        Self::from_table(doc, origin)
+        Self::from_table(parse_document(text, origin, overrides)?, origin)
     }
 
     /// Types and validates a parsed (and overridden) document; `origin` names it in errors.
