@@ -196,3 +196,29 @@ fn in_flight_experiments_are_bounded_by_the_workers() {
     assert!(m <= workers, "{m} unwritten parts with {workers} workers");
     assert_eq!(parts(&dir).len(), 10);
 }
+
+/// A part still being written sits in a hidden folder: readers must not count it.
+#[test]
+fn readers_skip_the_hidden_folders_of_parts_in_flight() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let s = scene.display().to_string();
+    let a = tmp.path().join("ens");
+    let o = bin()
+        .args(["ensemble", &s, "--experiments", "2", "--out"])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // A copy of a finished part under a hidden name, as an experiment in flight leaves it.
+    let hidden = a.join("parts").join(".e000007.tmp");
+    std::fs::create_dir_all(&hidden).unwrap();
+    for f in ["samples.parquet", "summary.parquet", "scene.toml"] {
+        std::fs::copy(a.join("parts/e000000").join(f), hidden.join(f)).unwrap();
+    }
+    let found = mesogeo::geo_io::find_parts(&a, "summary.parquet").unwrap();
+    assert_eq!(found.len(), 2, "{found:?}");
+    let v = common::json_of(&["analyze", a.to_str().unwrap(), "--json"]);
+    assert_eq!(v["experiments"], 2, "{v}");
+}

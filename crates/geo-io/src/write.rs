@@ -93,7 +93,9 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
         })
 }
 
-/// Every file named `name` under `dir` (recursively), sorted by path.
+/// Every file named `name` under `dir` (recursively), sorted by path. Hidden entries (a
+/// name starting with `.`) are skipped: they are the temporary folders and files of parts
+/// still being written, which a reader must never count.
 pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -101,6 +103,9 @@ pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
         for e in std::fs::read_dir(&d).map_err(file_err(&d))? {
             let e = e.map_err(file_err(&d))?;
             let p = e.path();
+            if e.file_name().to_string_lossy().starts_with('.') {
+                continue;
+            }
             if p.is_dir() {
                 stack.push(p);
             } else if p.file_name().is_some_and(|n| n == name) {
