@@ -152,5 +152,5 @@ fn compare_reports_two_ensembles_with_experiment_level_statistics() {
     assert!(p.iter().all(|p| *p > 0.0 && *p <= 1.0));
     let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
     assert!(md.contains("Permutation tests") && md.contains("R_0.06_szz_pdf.png"));
-    assert!(out.join("R_0.06_szz_cdf.svg").exists());
+    assert!(out.join("R_0.06_szz_tail.svg").exists());
 }

@@ -197,8 +197,9 @@ pub fn markdown(c: &Comparison) -> String {
     s
 }
 
-/// Overlaid PDF (log density) and CDF of S / mean per row and component, one curve per
-/// ensemble, with the exponential (eq. 2) for reference.
+/// Overlaid PDF (log density) and survival function P(S / mean > s) (log axis: the CDF
+/// seen from its tail) per row and component, one curve per ensemble, with the exponential
+/// (eq. 2) for reference.
 pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     use geo_plot::{Figure, Layer, write_figure};
     let mut files = Vec::new();
@@ -231,12 +232,13 @@ pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError
                 });
                 let mut v = x.clone();
                 v.sort_by(f64::total_cmp);
+                // The survival function P(S > s): the tail an engineer reads, on a log axis.
                 cdf.push(Layer::Line {
                     points: v
                         .iter()
                         .enumerate()
                         .filter(|(_, s)| **s <= hi)
-                        .map(|(j, s)| (*s, (j + 1) as f64 / n))
+                        .map(|(j, s)| (*s, (n - (j + 1) as f64) / n))
                         .collect(),
                     label: label.clone(),
                 });
@@ -254,7 +256,7 @@ pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError
                 label: "exponential (eq. 2)".into(),
             });
             cdf.push(Layer::Line {
-                points: expo(&|x: f64| 1.0 - (-x).exp()),
+                points: expo(&|x: f64| (-x).exp()),
                 label: "exponential (eq. 2)".into(),
             });
             let stem = format!("{}_s{comp}", row.replace('@', "_"));
@@ -268,14 +270,14 @@ pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError
             };
             files.extend(write_figure(&fig, &out.join(format!("{stem}_pdf")))?);
             let fig = Figure {
-                title: format!("S_{comp} / mean, row {row} (depth {depth} m): CDF"),
-                x_label: format!("S_{comp} / mean S_{comp} (-)"),
-                y_label: "cumulative probability (-)".into(),
+                title: format!("P(S_{comp} > s), row {row} (depth {depth} m)"),
+                x_label: format!("s = S_{comp} / mean S_{comp} (-)"),
+                y_label: format!("P(S_{comp} / mean > s) (-)"),
                 log_x: false,
-                log_y: false,
+                log_y: true,
                 layers: cdf,
             };
-            files.extend(write_figure(&fig, &out.join(format!("{stem}_cdf")))?);
+            files.extend(write_figure(&fig, &out.join(format!("{stem}_tail")))?);
         }
     }
     Ok(files)
