@@ -152,6 +152,10 @@ fn power_label(v: &f64) -> String {
 
 fn number_label(v: &f64) -> String {
     let a = v.abs();
+    // A tick at zero reached by adding steps carries round-off (3.5e-18): print it as 0.
+    if a < 1e-12 {
+        return "0".into();
+    }
     if a != 0.0 && !(1e-3..1e4).contains(&a) {
         format!("{v:.1e}")
     } else {
