@@ -153,4 +153,29 @@ fn compare_reports_two_ensembles_with_experiment_level_statistics() {
     let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
     assert!(md.contains("Permutation tests") && md.contains("R_0.06_szz_pdf.png"));
     assert!(out.join("R_0.06_szz_tail.svg").exists());
+    // Another pour is not another backend: refused, naming both folders.
+    let other = tmp.path().join("other");
+    let o = mesogeo(&[
+        "ensemble",
+        &scene,
+        "--experiments",
+        "2",
+        "--out",
+        other.to_str().unwrap(),
+        "--set",
+        "particles.count=250",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mesogeo(&[
+        "compare",
+        a.to_str().unwrap(),
+        other.to_str().unwrap(),
+        "--out",
+        tmp.path().join("bad").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("different physical scenes"),
+        "{err}"
+    );
 }

@@ -279,6 +279,26 @@ pub fn compare(
     let refe = ensembles
         .get(reference)
         .ok_or_else(|| AnalysisError::Table("no reference ensemble".into()))?;
+    // Backends and presets may differ, the physical scene may not.
+    let physics = |e: &Ensemble| {
+        let s = &e.scene;
+        (
+            s.particles.clone(),
+            s.domain.clone(),
+            s.gravity.g,
+            s.pour.area_fraction,
+        )
+    };
+    for e in ensembles {
+        if physics(e) != physics(refe) {
+            return Err(AnalysisError::Table(format!(
+                "{} and {} hold different physical scenes (particles, domain, gravity or pour \
+                 differ): compare ensembles of one scene on different backends or presets",
+                e.dir.display(),
+                refe.dir.display()
+            )));
+        }
+    }
     let mut labels: Vec<String> = Vec::new();
     for e in ensembles {
         let mut l = e.label.clone();

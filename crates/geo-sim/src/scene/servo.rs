@@ -3,7 +3,7 @@
 //! velocity both backends give it (a dead load on a plate, as a YADE script applies with
 //! `O.forces.addF` on a body whose other degrees of freedom are blocked).
 //!
-//! Why not a stiffness servo (YADE's `TriaxialStressController`, the earlier rule here:
+//! Why not a stiffness servo (YADE's `TriaxialStressController`:
 //! a fraction of the load error through the contacts' stiffness per step): at E = 1e10 Pa
 //! a grain slipping by 1e-8 m changes a contact's force by 100 N/m, so the reaction under a
 //! frictionless packing swings between 0 and the target from step to step, and a
