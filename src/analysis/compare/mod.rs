@@ -301,10 +301,19 @@ pub fn compare(
     }
     let mut labels: Vec<String> = Vec::new();
     for e in ensembles {
-        let mut l = e.label.clone();
+        // Two ensembles of one backend and preset: tell them apart by their folders.
+        let folder = e
+            .dir
+            .file_name()
+            .map_or(String::new(), |f| f.to_string_lossy().into());
+        let mut l = if ensembles.iter().filter(|o| o.label == e.label).count() > 1 {
+            format!("{} ({folder})", e.label)
+        } else {
+            e.label.clone()
+        };
         let mut k = 2;
         while labels.contains(&l) {
-            l = format!("{} ({k})", e.label);
+            l = format!("{} ({folder} {k})", e.label);
             k += 1;
         }
         labels.push(l);
