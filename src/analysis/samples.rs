@@ -17,34 +17,25 @@ pub enum ReportError {
     Io(#[from] geo_io::IoError),
 }
 
-/// What the samples of an ensemble are grouped by: in Case 1 the rows of a point set pool
-/// their points (the field is horizontally homogeneous), under a footing every point is its
-/// own group.
-pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
-    if !footing && samples.column("row").is_ok() {
-        "row"
-    } else {
-        "point"
-    }
-}
+pub use geo_stats::compare::group_key;
 
-/// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`),
-/// per value of column `key` (`point` or `row`), in name order.
-/// Like [`by_point`], each group's samples clustered by experiment (for experiment-level
-/// intervals; samples without an `experiment` column are each their own experiment).
+/// The finite values of component `comp` of `samples` (the concatenated `samples.parquet`)
+/// per value of column `key` (`point` or `row`), in name order, each group clustered by
+/// experiment for experiment-level intervals (samples without an `experiment` column are
+/// each their own experiment).
 pub fn clustered_by_point(
     samples: &DataFrame,
     key: &str,
     comp: &str,
 ) -> Result<Vec<(String, geo_stats::cluster::Clustered)>, ReportError> {
-    let points =
-        super::compare::text_column(samples, key).map_err(|e| ReportError::Table(e.to_string()))?;
-    let values = geo_io::column_f64(samples, comp, Path::new("samples.parquet"))?;
-    let ex: Vec<u64> = match geo_io::column_f64(samples, "experiment", Path::new("samples.parquet"))
-    {
-        Ok(v) => v.into_iter().map(|e| e as u64).collect(),
-        Err(_) => (0..values.len() as u64).collect(),
-    };
+    let file = Path::new("samples.parquet");
+    let points = geo_io::column_str(samples, key, file)?;
+    let values = geo_io::column_f64(samples, comp, file)?;
+    let ex: Vec<u64> =
+        match geo_io::column_f64(samples, geo_core::schema::samples::EXPERIMENT, file) {
+            Ok(v) => v.into_iter().map(|e| e as u64).collect(),
+            Err(_) => (0..values.len() as u64).collect(),
+        };
     let mut names = points.clone();
     names.sort();
     names.dedup();
@@ -59,6 +50,7 @@ pub fn clustered_by_point(
         .collect())
 }
 
+/// The pooled values of [`clustered_by_point`]'s groups.
 pub fn by_point(
     samples: &DataFrame,
     key: &str,

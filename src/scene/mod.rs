@@ -128,7 +128,7 @@ impl SceneConfig {
             output: self.output.clone(),
         })
         .map_err(|e| err(&e))?;
-        // The backend group last, as the shipped scenes write it.
+        // The measurement groups after the simulation's.
         doc.extend(ours);
         toml::to_string(&doc).map_err(|e| err(&e))
     }

@@ -16,7 +16,7 @@ pub use frames::{
     Summary, contacts_frame, footing_frame, frame, particles_frame, profile_frame, samples_frame,
     stress_frame, summary_frame,
 };
-pub use read::{column_f64, read_run};
+pub use read::{column_f64, column_str, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
     ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,

@@ -38,6 +38,20 @@ pub fn column_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, I
         .collect()
 }
 
+/// Column `name` of `df` (read from `path`) as text, nulls as "": a missing or non-text
+/// column is an error naming the file.
+pub fn column_str(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<String>, IoError> {
+    let bad = |m: String| IoError::Column {
+        path: path.display().to_string(),
+        message: m,
+    };
+    let c = df
+        .column(name)
+        .map_err(|_| bad(format!("no column {name:?}")))?;
+    let ca = c.str().map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
+
 /// The disks, contacts and (when `stress.parquet` exists) stresses of a `mesogeo run` folder.
 #[allow(clippy::type_complexity)]
 pub fn read_run(

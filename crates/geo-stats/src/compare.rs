@@ -153,6 +153,17 @@ pub struct Row {
     pub height_sd: f64,
 }
 
+/// What the samples of an ensemble are grouped by: in Case 1 the points of a row are pooled
+/// (the field is horizontally homogeneous); under a footing every point has its own theory,
+/// so points stay apart. Samples written without a `row` column group by point.
+pub fn group_key(samples: &DataFrame, footing: bool) -> &'static str {
+    if !footing && samples.column(samples::ROW).is_ok() {
+        samples::ROW
+    } else {
+        samples::POINT
+    }
+}
+
 /// Builds the comparison rows from `samples` (the concatenated `samples.parquet` of an
 /// ensemble) and `summary` (its `summary.parquet` rows).
 pub fn comparison_rows(
@@ -170,7 +181,7 @@ pub fn comparison_rows(
         .zip(&bulk)
         .map(|(f, b)| if f.is_finite() { *f } else { *b })
         .collect();
-    let k0s = f64s(summary, "k0", "summary")?;
+    let k0s = f64s(summary, summary::K0, summary::NAME)?;
     let (n_mean, n_sd, _) = mean_sd(&porosity);
     let (k0, _, _) = mean_sd(&k0s);
     let (height, height_sd, _) =
@@ -186,13 +197,7 @@ pub fn comparison_rows(
             (b, b_sd, l / f.width, l_sd / f.width)
         }
     };
-    // Case 1 pools the points of a row (the field is horizontally homogeneous); under a
-    // footing every point has its own theory, so points stay apart.
-    let key = if p.footing.is_none() && samples.column(samples::ROW).is_ok() {
-        samples::ROW
-    } else {
-        samples::POINT
-    };
+    let key = group_key(samples, p.footing.is_some());
     let points = strings(samples, key, samples::NAME)?;
     let experiment: Vec<u64> = match samples.column(samples::EXPERIMENT) {
         Ok(c) => c

@@ -49,19 +49,8 @@ pub struct Ensemble {
     pub profile: Option<DataFrame>,
 }
 
-/// A text column of `df` as strings (nulls as "").
-pub fn text_column(df: &DataFrame, name: &str) -> Result<Vec<String>, AnalysisError> {
-    strings(df, name, "table")
-}
-
 fn strings(df: &DataFrame, name: &str, what: &str) -> Result<Vec<String>, AnalysisError> {
-    let c = df
-        .column(name)
-        .map_err(|_| AnalysisError::Table(format!("{what} has no column {name:?}")))?;
-    let ca = c
-        .str()
-        .map_err(|e| AnalysisError::Table(format!("{what}.{name}: {e}")))?;
-    Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+    Ok(geo_io::column_str(df, name, Path::new(what))?)
 }
 
 fn f64s(df: &DataFrame, name: &str, what: &str) -> Result<Vec<f64>, AnalysisError> {
