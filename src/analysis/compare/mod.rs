@@ -157,92 +157,123 @@ struct RowSamples {
     k0: Clustered,
 }
 
-/// Each sample's row: the `row` column, or the point's name in samples written without one.
-fn row_labels(e: &Ensemble) -> Result<Vec<String>, AnalysisError> {
-    strings(&e.samples, samples::ROW, samples::NAME)
-        .or_else(|_| strings(&e.samples, samples::POINT, samples::NAME))
+/// The columns the comparison reads from one ensemble, read once.
+struct Columns {
+    /// Per sample: its row (the `row` column, or the point's name in samples written
+    /// without one), depth (m), experiment, S_zz and S_xx (J/m), control area (m^2), and
+    /// the unit weight of its experiment (N/m^3).
+    row: Vec<String>,
+    depth: Vec<f64>,
+    experiment: Vec<u64>,
+    szz: Vec<f64>,
+    sxx: Vec<f64>,
+    area: Vec<f64>,
+    gamma: Vec<f64>,
+    /// Per profile slab: experiment, depth of its middle (m), K0.
+    slabs: Option<(Vec<u64>, Vec<f64>, Vec<f64>)>,
 }
 
-/// The rows (`row` column) of an ensemble's samples with their depths, in depth order.
-fn rows_of(e: &Ensemble) -> Result<Vec<(String, f64)>, AnalysisError> {
-    let row = row_labels(e)?;
-    let depth = f64s(&e.samples, samples::DEPTH, samples::NAME)?;
-    let mut out: Vec<(String, f64)> = Vec::new();
-    for (r, d) in row.iter().zip(&depth) {
-        if !out.iter().any(|(n, _)| n == r) {
-            out.push((r.clone(), *d));
-        }
-    }
-    out.sort_by(|a, b| a.1.total_cmp(&b.1));
-    Ok(out)
-}
-
-/// The samples of `e` at `depth`: its row at that depth (rows of different ensembles are
-/// matched by depth, so the study's single point C pairs with a row at C's depth).
-fn row_samples(e: &Ensemble, depth: f64) -> Result<RowSamples, AnalysisError> {
-    let what = samples::NAME;
-    let row = rows_of(e)?
-        .into_iter()
-        .find(|(_, d)| (d - depth).abs() < 1e-9)
-        .map(|(r, _)| r)
-        .unwrap_or_default();
-    let row = row.as_str();
-    let rows = row_labels(e)?;
-    let ex = experiments(&e.samples, what)?;
-    let (szz, sxx, area, z) = (
-        f64s(&e.samples, samples::SZZ, what)?,
-        f64s(&e.samples, samples::SXX, what)?,
-        f64s(&e.samples, samples::CONTROL_AREA, what)?,
-        f64s(&e.samples, samples::DEPTH, what)?,
-    );
-    // gamma of each experiment: its gravity regression, else (1 - n) rho_s g.
-    let sx = experiments(&e.summary, summary::NAME)?;
-    let gamma = f64s(&e.summary, summary::GAMMA, summary::NAME)?;
-    let porosity = f64s(&e.summary, summary::POROSITY, summary::NAME)?;
-    let p = &e.scene.particles;
-    let g_of = |x: u64| {
-        sx.iter().position(|&s| s == x).map_or(f64::NAN, |k| {
-            if gamma[k].is_finite() {
-                gamma[k]
-            } else {
-                geo_stats::theory::unit_weight(porosity[k], p.density, e.scene.gravity.g)
-            }
-        })
-    };
-    let idx: Vec<usize> = (0..rows.len()).filter(|&k| rows[k] == row).collect();
-    let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
-    let exs: Vec<u64> = idx.iter().map(|&k| ex[k]).collect();
-    let ratio: Vec<f64> = idx
-        .iter()
-        .map(|&k| szz[k] / area[k] / (g_of(ex[k]) * z[k]))
-        .collect();
-    // Slab K0 at the row's depth: the profile's slab whose middle is nearest.
-    let k0 = match &e.profile {
-        None => Clustered::default(),
-        Some(pr) => {
-            let (pe, pd, pk) = (
+impl Columns {
+    fn of(e: &Ensemble) -> Result<Self, AnalysisError> {
+        let s = &e.samples;
+        let what = samples::NAME;
+        let row = strings(s, samples::ROW, what).or_else(|_| strings(s, samples::POINT, what))?;
+        let experiment = experiments(s, what)?;
+        // gamma of each experiment: its gravity regression, else (1 - n) rho_s g.
+        let sx = experiments(&e.summary, summary::NAME)?;
+        let g = f64s(&e.summary, summary::GAMMA, summary::NAME)?;
+        let n = f64s(&e.summary, summary::POROSITY, summary::NAME)?;
+        let (rho, grav) = (e.scene.particles.density, e.scene.gravity.g);
+        let by_experiment: std::collections::HashMap<u64, f64> = sx
+            .iter()
+            .zip(g.iter().zip(&n))
+            .map(|(&x, (&g, &n))| {
+                let gamma = if g.is_finite() {
+                    g
+                } else {
+                    geo_stats::theory::unit_weight(n, rho, grav)
+                };
+                (x, gamma)
+            })
+            .collect();
+        let gamma = experiment
+            .iter()
+            .map(|x| by_experiment.get(x).copied().unwrap_or(f64::NAN))
+            .collect();
+        let slabs = match &e.profile {
+            None => None,
+            Some(pr) => Some((
                 experiments(pr, profile::NAME)?,
                 f64s(pr, profile::DEPTH, profile::NAME)?,
                 f64s(pr, profile::K0, profile::NAME)?,
-            );
-            let mut best: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
-            for k in 0..pe.len() {
-                let dist = (pd[k] - depth).abs();
-                let b = best.entry(pe[k]).or_insert((f64::INFINITY, f64::NAN));
-                if dist < b.0 {
-                    *b = (dist, pk[k]);
-                }
+            )),
+        };
+        Ok(Self {
+            row,
+            depth: f64s(s, samples::DEPTH, what)?,
+            experiment,
+            szz: f64s(s, samples::SZZ, what)?,
+            sxx: f64s(s, samples::SXX, what)?,
+            area: f64s(s, samples::CONTROL_AREA, what)?,
+            gamma,
+            slabs,
+        })
+    }
+
+    /// The rows with their depths, in depth order.
+    fn rows(&self) -> Vec<(String, f64)> {
+        let mut out: Vec<(String, f64)> = Vec::new();
+        for (r, d) in self.row.iter().zip(&self.depth) {
+            if !out.iter().any(|(n, _)| n == r) {
+                out.push((r.clone(), *d));
             }
-            let (xs, vs): (Vec<u64>, Vec<f64>) = best.into_iter().map(|(x, (_, v))| (x, v)).unzip();
-            Clustered::new(&vs, &xs)
         }
-    };
-    Ok(RowSamples {
-        szz: Clustered::new(&pick(&szz), &exs),
-        sxx: Clustered::new(&pick(&sxx), &exs),
-        ratio: Clustered::new(&ratio, &exs),
-        k0,
-    })
+        out.sort_by(|a, b| a.1.total_cmp(&b.1));
+        out
+    }
+
+    /// The samples at `depth`: the row at that depth (rows of different ensembles are
+    /// matched by depth, so the study's single point C pairs with a row at C's depth).
+    fn at(&self, depth: f64) -> RowSamples {
+        let row = self
+            .rows()
+            .into_iter()
+            .find(|(_, d)| (d - depth).abs() < 1e-9)
+            .map(|(r, _)| r)
+            .unwrap_or_default();
+        let idx: Vec<usize> = (0..self.row.len())
+            .filter(|&k| self.row[k] == row)
+            .collect();
+        let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+        let exs: Vec<u64> = idx.iter().map(|&k| self.experiment[k]).collect();
+        let ratio: Vec<f64> = idx
+            .iter()
+            .map(|&k| self.szz[k] / self.area[k] / (self.gamma[k] * self.depth[k]))
+            .collect();
+        // Slab K0 at the row's depth: the profile's slab whose middle is nearest.
+        let k0 = match &self.slabs {
+            None => Clustered::default(),
+            Some((pe, pd, pk)) => {
+                let mut best: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
+                for k in 0..pe.len() {
+                    let dist = (pd[k] - depth).abs();
+                    let b = best.entry(pe[k]).or_insert((f64::INFINITY, f64::NAN));
+                    if dist < b.0 {
+                        *b = (dist, pk[k]);
+                    }
+                }
+                let (xs, vs): (Vec<u64>, Vec<f64>) =
+                    best.into_iter().map(|(x, (_, v))| (x, v)).unzip();
+                Clustered::new(&vs, &xs)
+            }
+        };
+        RowSamples {
+            szz: Clustered::new(&pick(&self.szz), &exs),
+            sxx: Clustered::new(&pick(&self.sxx), &exs),
+            ratio: Clustered::new(&ratio, &exs),
+            k0,
+        }
+    }
 }
 
 /// One value per experiment from the summary.
@@ -332,13 +363,17 @@ pub fn compare(
             stats.push(s);
         }
     }
-    let rows = rows_of(refe)?;
+    let columns = ensembles
+        .iter()
+        .map(Columns::of)
+        .collect::<Result<Vec<_>, _>>()?;
+    let rows = columns[reference].rows();
     let mut scaled = Vec::new();
     for (row, depth) in &rows {
-        let r = row_samples(refe, *depth)?;
+        let at: Vec<RowSamples> = columns.iter().map(|c| c.at(*depth)).collect();
+        let r = &at[reference];
         let mut per_ensemble = Vec::new();
-        for (i, e) in ensembles.iter().enumerate() {
-            let s = row_samples(e, *depth)?;
+        for (i, s) in at.iter().enumerate() {
             if s.szz.experiments() == 0 {
                 per_ensemble.push([Vec::new(), Vec::new()]);
                 continue;
