@@ -41,8 +41,8 @@ pub trait Backend: Send {
     /// Steps up to `n` times under a load servo: after each step `servo` reads the footing
     /// and the simulated time (s) and returns the footing's velocity for the next step
     /// (m/s), or None to stop there. Returns the steps taken. The default steps one at a
-    /// time; the DEM runs them in one parallel region (a fork of its pool per step left a
-    /// core idle on a VM, `dem::region`).
+    /// time; the DEM runs them in one parallel region, so that its threads stay awake
+    /// across the servo's steps (`dem::region`).
     fn step_servo(&mut self, n: u64, servo: &mut ServoFn) -> u64 {
         for k in 1..=n {
             self.step(1);
