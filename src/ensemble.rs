@@ -5,7 +5,11 @@
 //!   version, experiment count); a rerun with another scene in the same folder is refused;
 //! - `parts/eNNNNNN/`: one complete experiment (the files of `mesogeo run`), written in a
 //!   hidden temporary folder and renamed when complete, so a kill leaves no torn part;
-//! - `failed/eNNNNNN.txt`: why an experiment failed (it is retried on the next run).
+//! - `failed/eNNNNNN.txt`: why an experiment failed (it is retried on the next run), and with
+//!   `--keep-failed` `failed/eNNNNNN/`: the last state of a failed loading (NOT_SETTLED).
+//!
+//! With `--from BEDS`, experiment i starts from the bed of `BEDS/parts/eNNNNNN` (pour once,
+//! load many): its seed is that bed's.
 //!
 //! The seed of experiment i is a function of the base seed and i alone (SplitMix64), so the
 //! result does not depend on threads, shards or resumption.
@@ -14,7 +18,16 @@ use std::path::{Path, PathBuf};
 
 use crate::SceneConfig;
 
-use crate::{ExperimentError, run_experiment, write_experiment};
+use crate::{ExperimentError, Start, run_experiment_from, write_experiment, write_last_state};
+
+/// How the experiments of an ensemble start and fail.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// An ensemble folder whose part i holds the bed experiment i starts from.
+    pub from: Option<PathBuf>,
+    /// Keep a failed loading's last state in `failed/eNNNNNN/`.
+    pub keep_failed: bool,
+}
 
 /// The seed of experiment `i` of an ensemble with base seed `base` (SplitMix64 of both),
 /// kept below 2^63 so that it is a TOML integer (each part stores its scene).
@@ -115,28 +128,43 @@ pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), En
 }
 
 /// Runs (or skips, when complete) experiment `i` into its part folder.
-pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64) -> Outcome {
+pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options) -> Outcome {
     let final_dir = part_dir(dir, i);
     if final_dir.join("summary.parquet").exists() {
         return Outcome::Skipped;
     }
-    let seed = experiment_seed(cfg.scene.seed, i);
     let tmp = dir
         .join("parts")
         .join(format!(".e{i:06}.{}.tmp", std::process::id()));
     let failed = dir.join("failed").join(format!("e{i:06}.txt"));
-    let res: Result<(), ExperimentError> = (|| {
+    let kept = dir.join("failed").join(format!("e{i:06}"));
+    let mut last = None;
+    let mut seed = experiment_seed(cfg.scene.seed, i);
+    let res: Result<(), String> = (|| {
+        let start = match &opts.from {
+            Some(beds) => {
+                let bed = part_dir(beds, i);
+                crate::bed::bed_from(&bed, cfg)
+                    .map_err(|e| format!("bed {}: {e}", bed.display()))?
+            }
+            None => Start::Pour,
+        };
+        if let Start::Bed { checkpoint, .. } = &start {
+            seed = checkpoint.seed;
+        }
         let mut c = cfg.clone();
         c.scene.seed = seed;
-        let e = run_experiment(&c, i, seed, &mut |_| {})?;
+        let e = run_experiment_from(&c, i, seed, &start, &mut |_| {}, &mut last)
+            .map_err(|e| e.to_string())?;
         let _ = std::fs::remove_dir_all(&tmp);
-        write_experiment(&tmp, &c, &e)?;
+        write_experiment(&tmp, &c, &e).map_err(|e: ExperimentError| e.to_string())?;
         Ok(())
     })();
     match res {
         Ok(()) => match std::fs::rename(&tmp, &final_dir) {
             Ok(()) => {
                 let _ = std::fs::remove_file(&failed);
+                let _ = std::fs::remove_dir_all(&kept);
                 Outcome::Done
             }
             Err(e) => Outcome::Failed(format!("renaming {}: {e}", tmp.display())),
@@ -146,6 +174,9 @@ pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64) -> Outcome {
             let reason = format!("experiment {i} (seed {seed}): {e}");
             let _ = std::fs::create_dir_all(dir.join("failed"));
             let _ = geo_io::write_text_atomic(&failed, &format!("{reason}\n"));
+            if let (true, Some(l)) = (opts.keep_failed, &last) {
+                let _ = write_last_state(&kept, i, l, &reason);
+            }
             Outcome::Failed(reason)
         }
     }
@@ -171,6 +202,7 @@ pub fn run_ensemble(
     cfg: &SceneConfig,
     experiments: u64,
     shard: Shard,
+    opts: &Options,
     progress: &(dyn Fn(u64, &Outcome) + Sync),
 ) -> Result<Vec<(u64, Outcome)>, EnsembleError> {
     prepare(dir, cfg, experiments)?;
@@ -188,8 +220,8 @@ pub fn run_ensemble(
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(&i) = ids.get(k) else { break };
                     let o = match &own {
-                        Some(pool) => pool.install(|| run_one(dir, cfg, i)),
-                        None => run_one(dir, cfg, i),
+                        Some(pool) => pool.install(|| run_one(dir, cfg, i, opts)),
+                        None => run_one(dir, cfg, i, opts),
                     };
                     progress(i, &o);
                     if let Ok(mut d) = done.lock() {

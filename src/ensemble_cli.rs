@@ -27,6 +27,13 @@ pub struct EnsembleArgs {
     threads: Option<usize>,
     #[command(flatten)]
     scene_args: crate::SceneArgs,
+    /// Start experiment i from the bed of DIR/parts/eNNNNNN (an earlier ensemble of the
+    /// same grains, box and backend) instead of pouring: pour once, load many.
+    #[arg(long, value_name = "DIR")]
+    from: Option<PathBuf>,
+    /// Keep a failed loading's last state in OUT/failed/eNNNNNN/ (marked NOT_SETTLED).
+    #[arg(long)]
+    keep_failed: bool,
     /// Print one JSON object with the counts.
     #[arg(long)]
     json: bool,
@@ -103,7 +110,20 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
         .num_threads(threads)
         .build()
         .context("thread pool")?;
-    let res = pool.install(|| run_ensemble(&a.out, &cfg, a.experiments, shard, &progress))?;
+    let opts = mesogeo::ensemble::Options {
+        from: a.from.clone(),
+        keep_failed: a.keep_failed,
+    };
+    if let Some(beds) = &opts.from
+        && !beds.join("parts").is_dir()
+    {
+        bail!(
+            "--from {}: no parts/ folder (an ensemble folder of beds is needed)",
+            beds.display()
+        );
+    }
+    let res =
+        pool.install(|| run_ensemble(&a.out, &cfg, a.experiments, shard, &opts, &progress))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -3,17 +3,20 @@
 use std::path::Path;
 
 use crate::scene::Table;
+use geo_core::Checkpoint;
 use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
-use geo_sim::scene::footing::{FootingOutcome, footing};
-use geo_sim::scene::pour::{PourOutcome, pour};
+use geo_sim::scene::footing::{
+    FootingOutcome, LastState, deposit_bed, load as load_footing, restore_bed,
+};
+use geo_sim::scene::pour::PourOutcome;
 use geo_sim::{Progress, SimError};
 
 use crate::SceneConfig;
 use geo_stats::theory::unit_weight;
 use geo_stress::{
-    Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab, Tessellation,
-    depth_profile, gravity_regression, measure_packing, particle_stresses,
+    DepthReference, Envelope, ExtensiveStress, GravityFit, PackingMeasures, Sample, Slab,
+    Tessellation, depth_profile, gravity_regression, measure_packing, particle_stresses,
 };
 
 use crate::points::{
@@ -51,6 +54,8 @@ pub struct Experiment {
     /// Homogenised stress at each control point beside the continuum.
     pub points: Vec<PointComparison>,
     pub footing: Option<FootingMeasures>,
+    /// The deposited packing's checkpoint (before the footing in Case 2).
+    pub bed: Checkpoint,
     pub summary: Summary,
 }
 
@@ -64,6 +69,26 @@ pub struct FootingMeasures {
     pub peak_load: f64,
     pub settlement: f64,
     pub geometry: Footing,
+    /// How the loading ended, the reading that stopped a push (N/m), the travel since the
+    /// first contact (m), the final velocity (m/s) and the travel at the peak (m).
+    pub protocol: &'static str,
+    pub end: &'static str,
+    pub trigger_load: f64,
+    pub travel: f64,
+    pub velocity: f64,
+    pub peak_travel: f64,
+}
+
+/// Where an experiment's packing comes from.
+#[derive(Debug, Clone)]
+pub enum Start {
+    /// Poured and settled here.
+    Pour,
+    /// The deposited packing of another run (`--from`): its checkpoint and its folder.
+    Bed {
+        checkpoint: Checkpoint,
+        from: String,
+    },
 }
 
 /// The depth profile of a packing, its gravity regression (sigma_zz = gamma (H - z)) and
@@ -101,23 +126,54 @@ fn gravity_state(
     (profile, fit, k0)
 }
 
-/// Runs the scene's case: the pour (Case 1), or the pour then the footing (Case 2).
+/// What a simulation hands to the measurements: the final state, the footing's outcome in
+/// Case 2, and the deposited packing's checkpoint (`bed.parquet`).
+struct Simulated {
+    outcome: PourOutcome,
+    loaded: Option<FootingOutcome>,
+    bed: Checkpoint,
+}
+
+/// Runs the scene's case from `start`: the pour (Case 1), or the pour then the footing
+/// (Case 2). A bed in Case 1 settles again (at once, when it was at rest).
 fn simulate(
     cfg: &SceneConfig,
     seed: u64,
+    start: &Start,
     observer: &mut dyn FnMut(&Progress),
-) -> Result<(PourOutcome, Option<FootingOutcome>), SimError> {
+    last: &mut Option<LastState>,
+) -> Result<Simulated, SimError> {
+    let t0 = std::time::Instant::now();
+    let mut bed = match start {
+        Start::Pour => deposit_bed(cfg, seed, observer)?,
+        Start::Bed { checkpoint, .. } => restore_bed(cfg, checkpoint.clone(), observer)?,
+    };
     if cfg.footing.is_none() {
-        return Ok((pour(cfg, seed, observer)?, None));
+        if let Start::Bed { .. } = start {
+            let (snapshot, balance) = geo_sim::settle::settle(bed.backend.as_mut(), cfg, observer)?;
+            bed.deposited.snapshot = snapshot;
+            bed.deposited.balance = balance;
+            bed.deposited.wall_time = t0.elapsed().as_secs_f64();
+        }
+        return Ok(Simulated {
+            outcome: bed.deposited,
+            loaded: None,
+            bed: bed.checkpoint,
+        });
     }
-    let f = footing(cfg, seed, observer)?;
+    let checkpoint = bed.checkpoint.clone();
+    let f = load_footing(cfg, bed, t0, observer, last)?;
     let last = PourOutcome {
         snapshot: f.snapshot.clone(),
         balance: f.balance,
         wall_time: f.wall_time,
         settings: f.settings,
     };
-    Ok((last, Some(f)))
+    Ok(Simulated {
+        outcome: last,
+        loaded: Some(f),
+        bed: checkpoint,
+    })
 }
 
 /// Pours, settles (and loads, with a footing) and measures experiment `index` with `seed`.
@@ -127,30 +183,58 @@ pub fn run_experiment(
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<Experiment, ExperimentError> {
+    run_experiment_from(cfg, index, seed, &Start::Pour, observer, &mut None)
+}
+
+/// `run_experiment` from `start`; a Case 2 loading that fails leaves its last state in
+/// `last` (for `--keep-failed`).
+pub fn run_experiment_from(
+    cfg: &SceneConfig,
+    index: u64,
+    seed: u64,
+    start: &Start,
+    observer: &mut dyn FnMut(&Progress),
+    last: &mut Option<LastState>,
+) -> Result<Experiment, ExperimentError> {
     // Refuse unplaceable control points before minutes of physics.
     let specs = resolve_control_points(cfg).map_err(SimError::from)?;
-    let (outcome, loaded) = simulate(cfg, seed, observer)?;
+    let Simulated {
+        outcome,
+        loaded,
+        bed,
+    } = simulate(cfg, seed, start, observer, last)?;
     let s = &outcome.snapshot;
     let d = cfg.particles.diameter;
     let envelope = Envelope::of(s, d);
     let packing = measure_packing(s, &envelope, d);
     let stresses = particle_stresses(s);
     let tess = Tessellation::new(s, cfg.stress.cells, &envelope);
+    // Case 2 measures every depth, the samples' and the theory's, from the deposited
+    // packing's mean surface H0 (the study's "same depth" for O, A and B): the local
+    // surface under a sunk footing is its base. Case 1 samples below the local surface.
+    let deposited_env = loaded
+        .as_ref()
+        .map(|f| Envelope::of(&f.deposited.snapshot, d));
+    let reference = match &deposited_env {
+        Some(e) => DepthReference::Level(e.mean_height()),
+        None => DepthReference::Local(&envelope),
+    };
     let depth: Vec<f64> = s
         .disks
         .iter()
-        .map(|p| envelope.height_at(p.x) - p.z)
+        .map(|p| reference.height_at(p.x) - p.z)
         .collect();
     let cell_area: Vec<f64> = tess.cells.iter().map(|c| c.area).collect();
     let ids: Vec<u32> = s.disks.iter().map(|p| p.id).collect();
-    let samples = geo_stress::sample(&specs, &tess, &stresses, &envelope, &ids)?;
-    let h = envelope.mean_height();
+    let samples = geo_stress::sample(&specs, &tess, &stresses, reference, &ids)?;
+    let h = deposited_env
+        .as_ref()
+        .map_or_else(|| envelope.mean_height(), Envelope::mean_height);
     let (profile, mut gravity_fit, mut k0) = gravity_state(cfg, s, &tess, &stresses, h);
-    if let Some(f) = &loaded {
+    if let (Some(f), Some(env0)) = (&loaded, &deposited_env) {
         let s0 = &f.deposited.snapshot;
-        let env0 = Envelope::of(s0, d);
         let st0 = particle_stresses(s0);
-        let tess0 = Tessellation::new(s0, cfg.stress.cells, &env0);
+        let tess0 = Tessellation::new(s0, cfg.stress.cells, env0);
         (_, gravity_fit, k0) = gravity_state(cfg, s0, &tess0, &st0, env0.mean_height());
     }
     let gf = |f: fn(&GravityFit) -> f64| gravity_fit.as_ref().map_or(f64::NAN, f);
@@ -166,6 +250,12 @@ pub fn run_experiment(
         target_load: f.target_load,
         peak_load: f.peak_load,
         settlement: f.settlement,
+        protocol: f.protocol.name(),
+        end: f.end.name(),
+        trigger_load: f.trigger_load,
+        travel: f.travel,
+        velocity: f.velocity,
+        peak_travel: f.peak_travel,
     });
     let inputs = TheoryInputs {
         // Without a regression (too few slabs), the unit weight of the measured porosity.
@@ -229,6 +319,19 @@ pub fn run_experiment(
         footing_peak_load: ff(|f| f.peak_load),
         footing_settlement: ff(|f| f.settlement),
         footing_bottom: ff(|f| f.geometry.bottom),
+        footing_protocol: footing.as_ref().map_or("", |f| f.protocol).into(),
+        footing_outcome: footing.as_ref().map_or("", |f| f.end).into(),
+        footing_trigger_load: ff(|f| f.trigger_load),
+        footing_travel: ff(|f| f.travel),
+        footing_velocity: ff(|f| f.velocity),
+        footing_peak_travel: ff(|f| f.peak_travel),
+        surface_reference: deposited_env
+            .as_ref()
+            .map_or(f64::NAN, Envelope::mean_height),
+        bed: match start {
+            Start::Pour => String::new(),
+            Start::Bed { from, .. } => from.clone(),
+        },
     };
     Ok(Experiment {
         index,
@@ -243,6 +346,7 @@ pub fn run_experiment(
         k0,
         points,
         footing,
+        bed,
         summary,
     })
 }
@@ -290,11 +394,48 @@ pub fn write_experiment(
     if let Some(f) = e.footing.as_ref().filter(|_| out.writes(Table::Footing)) {
         tables.push(("footing", geo_io::footing_frame(e.index, &f.history)?));
     }
+    if out.writes(Table::Bed) {
+        let (disks, springs) = geo_io::bed_frames(&e.bed)?;
+        tables.push(("bed", disks));
+        tables.push(("bed_springs", springs));
+    }
     // Last: a summary marks a complete experiment.
     tables.push((
         "summary",
         geo_io::summary_frame(std::slice::from_ref(&e.summary))?,
     ));
     geo_io::write_experiment(dir, &mut tables)?;
+    Ok(())
+}
+
+/// Writes the last state of a loading that failed into `dir`, for inspection: its
+/// `particles`, `contacts` and `footing` tables and `NOT_SETTLED.txt` with `reason`, never a
+/// summary (no reader takes the folder for a complete experiment).
+pub fn write_last_state(
+    dir: &Path,
+    index: u64,
+    last: &LastState,
+    reason: &str,
+) -> Result<(), ExperimentError> {
+    let s = &last.snapshot;
+    let mut tables = vec![
+        ("particles", geo_io::particles_frame(index, s)?),
+        ("contacts", geo_io::contacts_frame(index, s)?),
+        ("footing", geo_io::footing_frame(index, &last.history)?),
+    ];
+    std::fs::create_dir_all(dir).map_err(|source| geo_io::IoError::File {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    for (name, df) in &mut tables {
+        geo_io::write_parquet_atomic(df, &dir.join(format!("{name}.parquet")))?;
+    }
+    geo_io::write_text_atomic(
+        &dir.join("NOT_SETTLED.txt"),
+        &format!(
+            "NOT SETTLED: the state a failed loading ended in, kept for inspection; not a \
+             packing at rest and not an experiment.\n{reason}\n"
+        ),
+    )?;
     Ok(())
 }

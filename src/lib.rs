@@ -12,6 +12,7 @@ pub use geo_stats;
 pub use geo_stress;
 
 pub mod analysis;
+pub mod bed;
 pub mod ensemble;
 mod experiment;
 pub mod points;
@@ -21,5 +22,6 @@ pub mod tradeoff;
 pub use scene::SceneConfig;
 
 pub use experiment::{
-    Experiment, ExperimentError, FootingMeasures, run_experiment, write_experiment,
+    Experiment, ExperimentError, FootingMeasures, Start, run_experiment, run_experiment_from,
+    write_experiment, write_last_state,
 };

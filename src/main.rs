@@ -68,6 +68,14 @@ struct RunArgs {
     /// Also write disks.vtp and contacts.vtp (VTK PolyData, for ParaView).
     #[arg(long)]
     vtk: bool,
+    /// Start from the deposited packing saved in this run folder or ensemble part
+    /// (bed.parquet), instead of pouring: its seed is the run's.
+    #[arg(long, value_name = "DIR")]
+    from: Option<PathBuf>,
+    /// When the footing's loading fails, keep its last state in OUT/unsettled/ (Parquet,
+    /// and VTK with --vtk), marked NOT_SETTLED.
+    #[arg(long)]
+    keep_failed: bool,
 }
 
 #[derive(clap::Args)]
@@ -256,11 +264,46 @@ fn main() -> ExitCode {
 
 fn run(a: RunArgs) -> Result<()> {
     let cfg = a.scene_args.load(&a.scene)?;
-    let seed = a.seed.unwrap_or(cfg.scene.seed);
+    let start = match &a.from {
+        Some(dir) => mesogeo::bed::bed_from(dir, &cfg)
+            .with_context(|| format!("--from {}", dir.display()))?,
+        None => mesogeo::Start::Pour,
+    };
+    let seed = match (&start, a.seed) {
+        (mesogeo::Start::Bed { checkpoint, .. }, Some(s)) if s != checkpoint.seed => {
+            anyhow::bail!(
+                "--seed {s} with --from: the bed was poured with seed {}; drop --seed",
+                checkpoint.seed
+            )
+        }
+        (mesogeo::Start::Bed { checkpoint, .. }, _) => checkpoint.seed,
+        (mesogeo::Start::Pour, s) => s.unwrap_or(cfg.scene.seed),
+    };
+    let mut cfg = cfg;
+    cfg.scene.seed = seed;
     let mut rep = Reporter::new(&cfg.settle);
-    let res = mesogeo::run_experiment(&cfg, 0, seed, &mut |p| rep.progress(p));
+    let mut last = None;
+    let res =
+        mesogeo::run_experiment_from(&cfg, 0, seed, &start, &mut |p| rep.progress(p), &mut last);
     rep.finish();
-    let e = res.with_context(|| format!("experiment with seed {seed}"))?;
+    let e = match res {
+        Ok(e) => e,
+        Err(err) => {
+            if let (true, Some(l)) = (a.keep_failed, &last) {
+                let dir = a.out.join("unsettled");
+                mesogeo::write_last_state(&dir, 0, l, &err.to_string())
+                    .with_context(|| format!("writing {}", dir.display()))?;
+                if a.vtk {
+                    write_vtk(&dir, &l.snapshot.disks, &l.snapshot.contacts, None)?;
+                }
+                eprintln!(
+                    "mesogeo: the failed loading's last state (not settled) is in {}",
+                    dir.display()
+                );
+            }
+            return Err(err).with_context(|| format!("experiment with seed {seed}"));
+        }
+    };
     mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| format!("writing {}", a.out.display()))?;
     if a.vtk {
@@ -276,9 +319,14 @@ fn run(a: RunArgs) -> Result<()> {
         println!("{v}");
     } else {
         println!(
-            "settled {} disks ({} / {}) in {:.2} s wall, {} steps, {:.3} s simulated\n\
+            "{} {} disks ({} / {}) in {:.2} s wall, {} steps, {:.3} s simulated\n\
              H = {:.4} m, porosity n = {:.4}, floor reaction / weight = {:.5}, \
              unbalanced force ratio = {:.2e}\nwrote {}/{{particles,contacts,stress,samples,profile,summary}}.parquet and scene.toml",
+            match &e.footing {
+                // A push is measured where it stopped, moving: not a packing at rest.
+                Some(f) if f.end != "held" => "stopped the footing on",
+                _ => "settled",
+            },
             s.particles,
             s.backend,
             s.preset,
@@ -291,6 +339,20 @@ fn run(a: RunArgs) -> Result<()> {
             s.unbalanced_force_ratio,
             a.out.display()
         );
+        if let Some(f) = &e.footing {
+            println!(
+                "footing ({}): {}, load {:.4e} N/m = {:.3} x 2ap after {:.2} mm of travel \
+                 (settlement {:.2} mm), footing velocity {:.3e} m/s, kinetic energy ratio {:.2e}",
+                f.protocol,
+                f.end,
+                f.load,
+                f.load / f.target_load,
+                1e3 * f.travel,
+                1e3 * f.settlement,
+                f.velocity,
+                s.kinetic_energy_ratio
+            );
+        }
     }
     Ok(())
 }

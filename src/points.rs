@@ -107,6 +107,9 @@ pub struct PointComparison {
     pub name: String,
     pub x: f64,
     pub depth: f64,
+    /// Height of the window's centre above the floor, m: `depth` below the theory's
+    /// surface, the same point the sample of that name was taken at.
+    pub z: f64,
     /// Side of the square window, m.
     pub window: f64,
     /// Homogenised stress over the window (sigma_xz symmetrised), Pa.
@@ -170,6 +173,7 @@ pub fn compare_points(
                 name: c.name.clone(),
                 x: c.x,
                 depth: c.depth,
+                z,
                 window,
                 measured: Stress2 {
                     sxx: m.sxx,
@@ -200,6 +204,7 @@ pub fn control_frame(experiment: u64, rows: &[PointComparison]) -> Result<DataFr
         )),
         col(c::X, f(&|r| r.x)),
         col(c::DEPTH, f(&|r| r.depth)),
+        col(c::Z, f(&|r| r.z)),
         col(c::WINDOW, f(&|r| r.window)),
         col(c::SXX, f(&|r| r.measured.sxx)),
         col(c::SZZ, f(&|r| r.measured.szz)),

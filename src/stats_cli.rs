@@ -246,10 +246,17 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
             "{}",
             json!({
                 "experiments": r.experiments,
+                "unreached": r.unreached,
                 "report": out.display().to_string(),
                 "rows": list,
                 "figures": figures.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
             })
+        );
+    } else if r.experiments == 0 {
+        println!(
+            "{} experiments, none of whose footings reached 2ap: their outcomes are in {}",
+            r.unreached,
+            out.join("report.md").display()
         );
     } else {
         println!(

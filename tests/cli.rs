@@ -698,3 +698,112 @@ fn output_tables_write_only_what_is_asked() {
         "{err}"
     );
 }
+
+/// Pour once, load many: a run starts from another run's bed (`--from`), records where
+/// its bed came from, refuses a bed of other grains naming the group, and a loading that
+/// fails keeps its last state with `--keep-failed`, marked as not settled and without a
+/// summary.
+#[test]
+fn footing_runs_load_a_saved_bed_and_keep_a_failed_state() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = common::scene_toml("cli-bed", 5, 300, 0.2)
+        + "\n[footing]\nwidth = 0.04\npressure = 5000.0\nprotocol = \"push\"\nspeed = 0.05\n\
+           [[control_points]]\nname = \"O\"\nx = 0.0\ndepth = 0.04\narea = 2.5e-5\n";
+    let scene = scene_file(tmp.path(), &text);
+    let frictionless = "particles.friction_angle=0.0";
+    let bed = tmp.path().join("bed");
+    let bed_s = bed.display().to_string();
+    let s = json_of(&[
+        "run",
+        &scene,
+        "--out",
+        &bed_s,
+        "--set",
+        frictionless,
+        "--json",
+    ]);
+    assert_eq!(s["footing_outcome"], "triggered", "{s}");
+    assert_eq!(s["footing_protocol"], "push");
+    assert!(bed.join("bed.parquet").exists() && bed.join("bed_springs.parquet").exists());
+    // The same bed under a dead load.
+    let held = tmp.path().join("held").display().to_string();
+    let s = json_of(&[
+        "run",
+        &scene,
+        "--out",
+        &held,
+        "--from",
+        &bed_s,
+        "--set",
+        frictionless,
+        "--set",
+        "footing.protocol=\"dead_load\"",
+        "--set",
+        "footing.pressure=4000",
+        "--json",
+    ]);
+    assert_eq!(s["footing_outcome"], "held", "{s}");
+    assert_eq!(s["bed"], bed_s.as_str());
+    assert_eq!(s["seed"], 5);
+    // Other grains: refused, naming the group.
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &held,
+        "--from",
+        &bed_s,
+        "--set",
+        frictionless,
+        "--set",
+        "particles.dispersion=0.1",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("[particles]"), "{err}");
+    // A dead load the bed cannot carry, with --keep-failed.
+    let fail = tmp.path().join("fail");
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &fail.display().to_string(),
+        "--from",
+        &bed_s,
+        "--set",
+        frictionless,
+        "--set",
+        "footing.protocol=\"dead_load\"",
+        "--set",
+        "footing.pressure=50000",
+        "--keep-failed",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("punched through") || err.contains("reached the floor"),
+        "{err}"
+    );
+    let kept = fail.join("unsettled");
+    let note = std::fs::read_to_string(kept.join("NOT_SETTLED.txt")).expect("marked");
+    assert!(
+        note.starts_with("NOT SETTLED") && note.contains("footing"),
+        "{note}"
+    );
+    for t in ["particles", "contacts", "footing"] {
+        assert!(kept.join(format!("{t}.parquet")).exists(), "{t}");
+    }
+    assert!(!kept.join("summary.parquet").exists() && !fail.join("summary.parquet").exists());
+    // An ensemble's --from needs an ensemble of beds.
+    let o = mesogeo(&[
+        "ensemble",
+        &scene,
+        "--experiments",
+        "1",
+        "--out",
+        &tmp.path().join("ens").display().to_string(),
+        "--from",
+        &bed_s,
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("parts/"), "{err}");
+}

@@ -179,6 +179,7 @@ fn in_flight_experiments_are_bounded_by_the_workers() {
             &cfg,
             10,
             mesogeo::ensemble::Shard { k: 0, n: 1 },
+            &Default::default(),
             &|_, _| {
                 let n = std::fs::read_dir(dir.join("parts"))
                     .map(|d| {

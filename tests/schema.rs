@@ -4,10 +4,11 @@
 mod common;
 
 use mesogeo::geo_core::schema::{
-    Table, contacts, control, footing, particles, profile, samples, stress, summary,
+    Table, bed, bed_springs, contacts, control, footing, particles, profile, samples, stress,
+    summary,
 };
 
-const TABLES: [Table; 8] = [
+const TABLES: [Table; 10] = [
     particles::TABLE,
     contacts::TABLE,
     stress::TABLE,
@@ -16,6 +17,8 @@ const TABLES: [Table; 8] = [
     control::TABLE,
     footing::TABLE,
     summary::TABLE,
+    bed::TABLE,
+    bed_springs::TABLE,
 ];
 
 #[test]

@@ -8,12 +8,14 @@ use geo_stats::compare::{CompareParams, FootingParams, Row, comparison_frame, co
 use geo_stats::fit::FitOptions;
 
 use super::AnalysisError;
-use super::{correlation, figures, report, samples};
+use super::{correlation, figures, outcomes, report, samples};
 
 /// What an analysis produced.
 #[derive(Debug, Clone)]
 pub struct Analysis {
     pub experiments: usize,
+    /// Case 2: experiments left out because their load never reached 2 a p.
+    pub unreached: usize,
     pub rows: Vec<Row>,
     /// The report folder and the figures written there (SVG and PNG).
     pub out: PathBuf,
@@ -52,6 +54,28 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     let cfg = one_scene(dir)?;
     let samples_df = geo_io::read_parts(dir, "samples.parquet")?;
     let summary = geo_io::read_parts(dir, "summary.parquet")?;
+    let footing_outcomes = outcomes::footing_outcomes(&summary)?;
+    let (samples_df, summary, unreached) = samples::reached_only(samples_df, summary)?;
+    std::fs::create_dir_all(out).map_err(|source| geo_io::IoError::File {
+        path: out.display().to_string(),
+        source,
+    })?;
+    if summary.height() == 0 {
+        // No footing reached its load: the outcomes are the whole answer.
+        let md = format!(
+            "# Ensemble report\n\n{unreached} experiments, none of whose footings reached \
+             2ap: no stresses to compare with theory.\n{}",
+            outcomes::markdown(&footing_outcomes)
+        );
+        geo_io::write_text_atomic(&out.join("report.md"), &md)?;
+        return Ok(Analysis {
+            experiments: 0,
+            unreached,
+            rows: Vec::new(),
+            out: out.to_path_buf(),
+            figures: Vec::new(),
+        });
+    }
     let rows = comparison_rows(
         &samples_df,
         &summary,
@@ -72,10 +96,6 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     )
     .map_err(|e| AnalysisError::Table(format!("{}: {e}", dir.display())))?;
     let mut df = comparison_frame(&rows)?;
-    std::fs::create_dir_all(out).map_err(|source| geo_io::IoError::File {
-        path: out.display().to_string(),
-        source,
-    })?;
     let key = samples::group_key(&samples_df, cfg.footing.is_some());
     let mut figs = figures::report_figures(&samples_df, key, out)?;
     let stats = report::packing_stats(&summary);
@@ -102,7 +122,15 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
         figs.extend(figures::correlation_figure(c, out)?);
     }
     let twice = report::exceed_twice(&samples_df, key)?;
-    let md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figs);
+    let mut md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figs);
+    md.push_str(&outcomes::markdown(&footing_outcomes));
+    if unreached > 0 {
+        md.push_str(&format!(
+            "
+{unreached} experiments whose footing did not reach 2ap are left out of every              table but the outcomes.
+"
+        ));
+    }
     geo_io::write_parquet_atomic(
         &mut report::packing_frame(&stats)?,
         &out.join("packing.parquet"),
@@ -115,6 +143,7 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
     Ok(Analysis {
         experiments: summary.height(),
+        unreached,
         rows,
         out: out.to_path_buf(),
         figures: figs,

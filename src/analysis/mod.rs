@@ -1,12 +1,14 @@
 //! Analyses of ensembles, a library the CLI only calls: read an ensemble and compare it
 //! with theory (`analyze`), its tables and report (`report`), figures (`figures`), the row
-//! correlation (`correlation`), the samples grouped by point or row (`samples`), several
+//! correlation (`correlation`), the samples grouped by point or row (`samples`), how Case 2's
+//! footings ended (`outcomes`), several
 //! ensembles side by side (`compare`).
 
 pub mod analyze;
 pub mod compare;
 pub mod correlation;
 pub mod figures;
+pub mod outcomes;
 pub mod report;
 pub mod samples;
 

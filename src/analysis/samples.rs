@@ -61,3 +61,40 @@ pub fn by_point(
         .map(|(name, c)| (name, c.pooled()))
         .collect())
 }
+
+/// Under a footing, only experiments whose load reached its target (`held` at rest or a
+/// push `triggered`) are the study's: the rows of `samples` and `summary` of the others
+/// are dropped. Returns the kept frames and how many experiments were dropped; frames
+/// without a `footing_outcome` column (Case 1, older files) are kept whole.
+pub fn reached_only(
+    samples: DataFrame,
+    summary: DataFrame,
+) -> Result<(DataFrame, DataFrame, usize), ReportError> {
+    use geo_core::schema::{samples as sa, summary as su};
+    let file = Path::new("summary.parquet");
+    let Ok(outcome) = geo_io::column_str(&summary, su::FOOTING_OUTCOME, file) else {
+        return Ok((samples, summary, 0));
+    };
+    let ex = geo_io::column_u64(&summary, su::EXPERIMENT, file)?;
+    let keep: std::collections::HashSet<u64> = ex
+        .iter()
+        .zip(&outcome)
+        .filter(|(_, o)| o.is_empty() || o.as_str() == "held" || o.as_str() == "triggered")
+        .map(|(e, _)| *e)
+        .collect();
+    let dropped = ex.len() - keep.len();
+    if dropped == 0 {
+        return Ok((samples, summary, 0));
+    }
+    let mask = |df: &DataFrame, col: &str| -> Result<DataFrame, ReportError> {
+        let e = geo_io::column_u64(df, col, file)?;
+        let m: polars::prelude::BooleanChunked = e.iter().map(|x| Some(keep.contains(x))).collect();
+        df.filter(&m)
+            .map_err(|e| ReportError::Table(format!("dropping unreached experiments: {e}")))
+    };
+    Ok((
+        mask(&samples, sa::EXPERIMENT)?,
+        mask(&summary, su::EXPERIMENT)?,
+        dropped,
+    ))
+}

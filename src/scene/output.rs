@@ -37,6 +37,9 @@ pub enum Table {
     Profile,
     Control,
     Footing,
+    /// `bed.parquet` and `bed_springs.parquet`: the deposited packing's checkpoint, which
+    /// `--from` loads.
+    Bed,
 }
 
 fn all_tables() -> Vec<Table> {
@@ -48,5 +51,6 @@ fn all_tables() -> Vec<Table> {
         Table::Profile,
         Table::Control,
         Table::Footing,
+        Table::Bed,
     ]
 }

@@ -6,6 +6,7 @@
 //! [`Snapshot`]; stresses and statistics consume it and never see a physics engine's types.
 
 mod cells;
+mod checkpoint;
 mod contact;
 mod control;
 mod disk;
@@ -14,6 +15,7 @@ pub mod schema;
 mod snapshot;
 
 pub use cells::CellKind;
+pub use checkpoint::{Checkpoint, Spring, WallSpring};
 pub use contact::{Boundary, Contact, Partner};
 pub use control::ControlPointSpec;
 pub use disk::Disk;

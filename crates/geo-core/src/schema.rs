@@ -174,6 +174,62 @@ table! {
         FOOTING_PEAK_LOAD = "footing_peak_load": F64, "N/m";
         FOOTING_SETTLEMENT = "footing_settlement": F64, "m";
         FOOTING_BOTTOM = "footing_bottom": F64, "m";
+        FOOTING_PROTOCOL = "footing_protocol": Str, "-";
+        FOOTING_OUTCOME = "footing_outcome": Str, "-";
+        FOOTING_TRIGGER_LOAD = "footing_trigger_load": F64, "N/m";
+        FOOTING_TRAVEL = "footing_travel": F64, "m";
+        FOOTING_VELOCITY = "footing_velocity": F64, "m/s";
+        FOOTING_PEAK_TRAVEL = "footing_peak_travel": F64, "m";
+        SURFACE_REFERENCE = "surface_reference": F64, "m";
+        BED = "bed": Str, "-";
+    }
+}
+
+table! {
+    /// `bed.parquet`: one row per disk of the deposited packing, in the backend's storage
+    /// order: what a run started with `--from` continues from.
+    bed {
+        SLOT = "slot": U32, "-";
+        ID = "id": U32, "-";
+        X = "x": F64, "m";
+        Z = "z": F64, "m";
+        RADIUS = "radius": F64, "m";
+        MASS = "mass": F64, "kg/m";
+        VX = "vx": F64, "m/s";
+        VZ = "vz": F64, "m/s";
+        OMEGA = "omega": F64, "rad/s";
+        FLOOR_US = "floor_us": F64, "m";
+        FLOOR_FN = "floor_fn": F64, "N/m";
+        FLOOR_FT = "floor_ft": F64, "N/m";
+        FLOOR_OVERLAP = "floor_overlap": F64, "m";
+        LEFT_US = "left_us": F64, "m";
+        LEFT_FN = "left_fn": F64, "N/m";
+        LEFT_FT = "left_ft": F64, "N/m";
+        LEFT_OVERLAP = "left_overlap": F64, "m";
+        RIGHT_US = "right_us": F64, "m";
+        RIGHT_FN = "right_fn": F64, "N/m";
+        RIGHT_FT = "right_ft": F64, "N/m";
+        RIGHT_OVERLAP = "right_overlap": F64, "m";
+        FOOTING_US = "footing_us": F64, "m";
+        FOOTING_FN = "footing_fn": F64, "N/m";
+        FOOTING_FT = "footing_ft": F64, "N/m";
+        FOOTING_OVERLAP = "footing_overlap": F64, "m";
+        TOUCHING = "touching": U32, "-";
+        BACKEND = "backend": Str, "-";
+        SEED = "seed": U64, "-";
+        STEPS = "steps": U64, "-";
+        SIM_TIME = "sim_time": F64, "s";
+        DT = "dt": F64, "s";
+        LIST_BUILDS = "list_builds": U64, "-";
+    }
+}
+
+table! {
+    /// `bed_springs.parquet`: one row per tangential spring between two disks of the bed.
+    bed_springs {
+        I = "i": U32, "-";
+        J = "j": U32, "-";
+        US = "us": F64, "m";
     }
 }
 
@@ -197,6 +253,7 @@ table! {
         POINT = "point": Str, "-";
         X = "x": F64, "m";
         DEPTH = "depth": F64, "m";
+        Z = "z": F64, "m";
         WINDOW = "window": F64, "m";
         SXX = "sxx": F64, "Pa";
         SZZ = "szz": F64, "Pa";

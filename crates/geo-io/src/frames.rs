@@ -246,6 +246,22 @@ pub struct Summary {
     pub footing_settlement: f64,
     /// Final height of the footing base above the floor, m (NaN in Case 1).
     pub footing_bottom: f64,
+    /// Footing scene ("" and NaN in Case 1): `dead_load` or `push`; `held`, `triggered`,
+    /// `travel_limit` or `time_limit`; the reading that stopped a push (N/m); the travel
+    /// since first contact (m); the final footing velocity (m/s); the travel at the peak
+    /// load (m).
+    pub footing_protocol: String,
+    pub footing_outcome: String,
+    pub footing_trigger_load: f64,
+    pub footing_travel: f64,
+    pub footing_velocity: f64,
+    pub footing_peak_travel: f64,
+    /// Height the samples' and the theory's depths are measured from, m: in Case 2 the mean
+    /// surface of the deposited packing, before the footing; in Case 1 NaN (samples are
+    /// taken below the local surface).
+    pub surface_reference: f64,
+    /// The folder whose bed this run was loaded from (`--from`); "" when it poured its own.
+    pub bed: String,
 }
 
 /// `summary.parquet`, one row per experiment.
@@ -301,6 +317,14 @@ pub fn summary_frame(rows: &[Summary]) -> Result<DataFrame, IoError> {
             col(summary::FOOTING_PEAK_LOAD, f(|r| r.footing_peak_load)),
             col(summary::FOOTING_SETTLEMENT, f(|r| r.footing_settlement)),
             col(summary::FOOTING_BOTTOM, f(|r| r.footing_bottom)),
+            col(summary::FOOTING_PROTOCOL, s(|r| &r.footing_protocol)),
+            col(summary::FOOTING_OUTCOME, s(|r| &r.footing_outcome)),
+            col(summary::FOOTING_TRIGGER_LOAD, f(|r| r.footing_trigger_load)),
+            col(summary::FOOTING_TRAVEL, f(|r| r.footing_travel)),
+            col(summary::FOOTING_VELOCITY, f(|r| r.footing_velocity)),
+            col(summary::FOOTING_PEAK_TRAVEL, f(|r| r.footing_peak_travel)),
+            col(summary::SURFACE_REFERENCE, f(|r| r.surface_reference)),
+            col(summary::BED, s(|r| &r.bed)),
         ],
     )
 }

@@ -7,16 +7,18 @@
 //! torn file under a final name; in a run folder `summary.parquet` is renamed last and its
 //! presence marks a complete experiment.
 
+mod bed;
 mod frames;
 mod read;
 mod vtk;
 mod write;
 
+pub use bed::{bed_frames, read_bed};
 pub use frames::{
     Summary, contacts_frame, footing_frame, frame, particles_frame, profile_frame, samples_frame,
     stress_frame, summary_frame,
 };
-pub use read::{column_f64, column_str, read_run};
+pub use read::{column_f64, column_str, column_u64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
     ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,

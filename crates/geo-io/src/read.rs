@@ -38,6 +38,33 @@ pub fn column_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, I
         .collect()
 }
 
+/// Column `name` of `df` (read from `path`) as unsigned integers, exactly (seeds pass
+/// 2^53, which f64 would round); a missing, non-integer or negative column, or a null, is
+/// an error naming the file.
+pub fn column_u64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<u64>, IoError> {
+    let bad = |m: String| IoError::Column {
+        path: path.display().to_string(),
+        message: m,
+    };
+    let c = df
+        .column(name)
+        .map_err(|_| bad(format!("no column {name:?}")))?;
+    if !c.dtype().is_integer() {
+        return Err(bad(format!(
+            "column {name:?} is {}, not an integer",
+            c.dtype()
+        )));
+    }
+    let c = c
+        .strict_cast(&DataType::UInt64)
+        .map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    let ca = c.u64().map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    ca.iter()
+        .enumerate()
+        .map(|(k, v)| v.ok_or_else(|| bad(format!("column {name:?} has a null at row {k}"))))
+        .collect()
+}
+
 /// Column `name` of `df` (read from `path`) as text, nulls as "": a missing or non-text
 /// column is an error naming the file.
 pub fn column_str(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<String>, IoError> {

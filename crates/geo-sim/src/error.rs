@@ -64,19 +64,18 @@ pub enum SimError {
     )]
     FootingOnFloor { bottom: f64, load: f64, target: f64 },
     #[error(
-        "footing load not held: after {sim_time:.3} s simulated under the footing the load is \
-         {load:.4e} N/m against the target {target:.4e} (footing.load_tolerance {tolerance}) and the \
-         packing's unbalanced force ratio {unbalanced:.3e} (limit {unbalanced_limit:.3e}); raise \
-         settle.max_sim_time or lower footing.speed"
+        "footing load not held: after {sim_time:.3} s simulated under the footing, at the last \
+         check {failing} (the record-mean load {load:.4e} N/m against the target {target:.4e}); \
+         raise settle.max_sim_time, or lower footing.pressure or footing.speed"
     )]
     FootingNotHeld {
         sim_time: f64,
+        failing: String,
         load: f64,
         target: f64,
-        tolerance: f64,
-        unbalanced: f64,
-        unbalanced_limit: f64,
     },
     #[error("footing: {0}")]
     Footing(String),
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
 }

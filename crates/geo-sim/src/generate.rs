@@ -19,6 +19,17 @@ pub struct DiskInit {
     pub radius: f64,
 }
 
+impl From<&geo_core::Disk> for DiskInit {
+    /// A disk's place and size, for a backend restored from a checkpoint.
+    fn from(d: &geo_core::Disk) -> Self {
+        Self {
+            x: d.x,
+            z: d.z,
+            radius: d.radius,
+        }
+    }
+}
+
 /// Generates the initial cloud of `cfg.particles.count` disks for `seed`.
 pub fn pour_cloud(cfg: &SimConfig, seed: u64) -> Result<Vec<DiskInit>, SimError> {
     let p = &cfg.particles;

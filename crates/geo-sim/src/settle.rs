@@ -337,6 +337,9 @@ mod tests {
                 },
             }
         }
+        fn checkpoint(&mut self) -> geo_core::Checkpoint {
+            unreachable!("the settle tests take no checkpoint")
+        }
         fn add_footing(&mut self, _: Footing, _: f64) {}
         fn set_footing_velocity(&mut self, _: f64) {}
         fn footing(&self) -> Option<FootingReading> {

@@ -162,6 +162,30 @@ impl Clustered {
     }
 }
 
+/// The fraction k / n of independent experiments with a property (a footing that reached
+/// its load, a packing that held it), with the Wilson score interval at `level` (Wilson,
+/// JASA 22, 1927; Agresti and Coull, Am. Stat. 52, 1998: near nominal coverage down to k = 0
+/// or n, where the Wald interval collapses). Checked against Agresti and Coull's table
+/// (unit test).
+pub fn proportion(k: usize, n: usize, level: f64) -> Estimate {
+    use statrs::distribution::Normal;
+    if n == 0 || k > n {
+        return Estimate::nan();
+    }
+    let z = Normal::new(0.0, 1.0)
+        .map(|d| d.inverse_cdf(0.5 + 0.5 * level))
+        .unwrap_or(f64::NAN);
+    let (nf, p) = (n as f64, k as f64 / n as f64);
+    let z2 = z * z;
+    let centre = (p + z2 / (2.0 * nf)) / (1.0 + z2 / nf);
+    let half = z / (1.0 + z2 / nf) * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt();
+    Estimate {
+        value: p,
+        lo: (centre - half).max(0.0),
+        hi: (centre + half).min(1.0),
+    }
+}
+
 /// The Student t quantile (1 + level) / 2 with `dof` degrees of freedom.
 fn t_quantile(level: f64, dof: f64) -> f64 {
     StudentsT::new(0.0, 1.0, dof)
@@ -503,6 +527,19 @@ pub const DISTRIBUTION: [&str; 7] = [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_wilson_interval_matches_its_textbook_values() {
+        // 95 %: 8 of 10 gives [0.490, 0.943]; 0 of 200 gives [0, 0.0188].
+        let e = proportion(8, 10, 0.95);
+        assert!(
+            (e.lo - 0.4902).abs() < 1e-3 && (e.hi - 0.9433).abs() < 1e-3,
+            "{e:?}"
+        );
+        let e = proportion(0, 200, 0.95);
+        assert!(e.lo == 0.0 && (e.hi - 0.01884).abs() < 1e-4, "{e:?}");
+        assert!(proportion(3, 2, 0.95).value.is_nan());
+    }
 
     #[test]
     fn equal_clusters_give_the_t_interval_of_cluster_means() {

@@ -184,8 +184,14 @@ pub fn comparison_rows(
     let k0s = f64s(summary, summary::K0, summary::NAME)?;
     let (n_mean, n_sd, _) = mean_sd(&porosity);
     let (k0, _, _) = mean_sd(&k0s);
-    let (height, height_sd, _) =
-        mean_sd(&f64s(summary, summary::HEIGHT, summary::NAME).unwrap_or_default());
+    // Under a footing depths are measured from the deposited surface (`surface_reference`);
+    // files without that column measured them from the final one.
+    let reference = f64s(summary, summary::SURFACE_REFERENCE, summary::NAME)
+        .ok()
+        .filter(|v| p.footing.is_some() && v.iter().any(|x| x.is_finite()));
+    let heights = reference
+        .unwrap_or_else(|| f64s(summary, summary::HEIGHT, summary::NAME).unwrap_or_default());
+    let (height, height_sd, _) = mean_sd(&heights);
     if !n_mean.is_finite() {
         return Err(err("summary has no finite porosity_fit or porosity".into()));
     }

@@ -45,18 +45,39 @@ pub enum ControlError {
     Outside { name: String },
 }
 
-/// Samples every control point.
+/// What a control point's depth is measured from.
+#[derive(Debug, Clone, Copy)]
+pub enum DepthReference<'a> {
+    /// The local free surface above the point (Case 1: the study's depth below the surface).
+    Local(&'a Envelope),
+    /// A level height, m: in Case 2 the deposited packing's mean surface before the footing,
+    /// which the theory beside the samples is evaluated from too (a local surface there
+    /// would be the sunk footing's base).
+    Level(f64),
+}
+
+impl DepthReference<'_> {
+    /// The height depths are measured from at horizontal position `x`, m.
+    pub fn height_at(&self, x: f64) -> f64 {
+        match self {
+            DepthReference::Local(e) => e.height_at(x),
+            DepthReference::Level(h) => *h,
+        }
+    }
+}
+
+/// Samples every control point, each `depth` below `reference`.
 pub fn sample(
     points: &[ControlPointSpec],
     tess: &Tessellation,
     stresses: &[ExtensiveStress],
-    envelope: &Envelope,
+    reference: DepthReference,
     ids: &[u32],
 ) -> Result<Vec<Sample>, ControlError> {
     points
         .iter()
         .map(|cp| {
-            let surface = envelope.height_at(cp.x);
+            let surface = reference.height_at(cp.x);
             let z = surface - cp.depth;
             if z < 0.0 {
                 return Err(ControlError::BelowFloor {

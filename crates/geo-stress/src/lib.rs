@@ -11,7 +11,7 @@ pub mod polygon;
 pub mod surface;
 
 pub use cells::{Cell, CellKind, Tessellation};
-pub use control::{ControlError, ControlPointSpec, Sample, sample};
+pub use control::{ControlError, ControlPointSpec, DepthReference, Sample, sample};
 pub use extensive::{ExtensiveStress, particle_stresses};
 pub use fields::{GravityFit, MeanStress, Slab, depth_profile, gravity_regression, mean_in_rect};
 pub use packing::{PackingMeasures, measure_packing};

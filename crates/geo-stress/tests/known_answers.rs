@@ -1,7 +1,9 @@
 //! geo-stress against packings with known answers.
 
 use geo_core::{Boundary, Contact, Disk, Domain, Partner, Snapshot, SnapshotMeta};
-use geo_stress::{CellKind, ControlPointSpec, Envelope, Tessellation, particle_stresses, sample};
+use geo_stress::{
+    CellKind, ControlPointSpec, DepthReference, Envelope, Tessellation, particle_stresses, sample,
+};
 
 fn meta() -> SnapshotMeta {
     SnapshotMeta {
@@ -188,7 +190,7 @@ fn control_point_lies_in_the_cell_it_reports() {
                 )
             })
             .collect();
-        let samples = sample(&pts, &t, &stresses, &env, &ids).unwrap();
+        let samples = sample(&pts, &t, &stresses, DepthReference::Local(&env), &ids).unwrap();
         for sm in &samples {
             let m = sm.id as usize;
             assert!(
@@ -204,7 +206,7 @@ fn control_point_lies_in_the_cell_it_reports() {
     // A point deeper than the packing is refused, naming it.
     let t = Tessellation::new(&s, CellKind::Voronoi, &env);
     let deep = ControlPointSpec::single("deep", 0.0, 10.0, 2.5e-5);
-    let e = sample(&[deep], &t, &stresses, &env, &ids).unwrap_err();
+    let e = sample(&[deep], &t, &stresses, DepthReference::Local(&env), &ids).unwrap_err();
     assert!(e.to_string().contains("deep"));
 }
 

@@ -7,10 +7,10 @@
 pub mod dem;
 pub mod rapier;
 
-use geo_core::{Disk, Footing, Snapshot};
+use geo_core::{Checkpoint, Disk, Footing, Snapshot};
 
 use crate::config::{BackendKind, SimConfig};
-use crate::error::SimError;
+use crate::error::{ConfigError, SimError};
 use crate::generate::DiskInit;
 
 /// What a scene needs from a physics engine.
@@ -56,6 +56,9 @@ pub trait Backend: Send {
         }
         n
     }
+    /// The state a run can continue from (`restore`), without the footing. The DEM builds
+    /// its Verlet list first, so that a backend restored from it continues bit for bit.
+    fn checkpoint(&mut self) -> Checkpoint;
     /// Runs the contact springs at `scale` x the scene's stiffness (the step follows), for
     /// a soft deposition (`pour.deposition_stiffness`). Only the DEM has springs to scale;
     /// the config refuses the option for the others, so this default is never reached.
@@ -180,6 +183,22 @@ pub(crate) fn snapshot_of(
             steps: b.steps(),
             sim_time: b.sim_time(),
         },
+    }
+}
+
+/// The configured backend in the state of a checkpoint written by the same backend kind.
+pub fn restore(cfg: &SimConfig, c: &Checkpoint) -> Result<Box<dyn Backend>, SimError> {
+    if c.backend != cfg.backend.kind.name() {
+        return Err(ConfigError::OutOfRange {
+            field: "backend.kind".into(),
+            value: cfg.backend.kind.name().into(),
+            allowed: format!("{} (the backend that wrote the checkpoint)", c.backend),
+        }
+        .into());
+    }
+    match cfg.backend.kind {
+        BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::restore(cfg, c)?)),
+        BackendKind::Dem => Ok(Box::new(dem::DemBackend::restore(cfg, c)?)),
     }
 }
 

@@ -6,8 +6,53 @@ use crate::error::ConfigError;
 
 use super::{SimConfig, check, check_half_open};
 
+/// How the footing is loaded: mesogeo's dead load brought to rest, or the study's push.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Protocol {
+    /// A dead load ramped to 2 a p on a footing free to sink, held until the packing is at
+    /// rest (scene/servo.rs): an equilibrium, or a failure.
+    #[default]
+    DeadLoad,
+    /// The study's: the footing pushed down at `footing.speed` and stopped at the first
+    /// reading of the reaction that reaches 2 a p; measured in that (moving) state.
+    Push,
+}
+
+impl Protocol {
+    /// The `footing_protocol` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::DeadLoad => "dead_load",
+            Protocol::Push => "push",
+        }
+    }
+}
+
+/// Which reading of the reaction stops a push.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Trigger {
+    /// The reaction of a single step: the study's words, taken literally (a grain's impact
+    /// can trigger it).
+    #[default]
+    Step,
+    /// The mean over a record interval (a fifth of `settle.check_interval`): what a load
+    /// cell filtered at that rate reads.
+    Record,
+}
+
+impl Trigger {
+    pub fn name(self) -> &'static str {
+        match self {
+            Trigger::Step => "step",
+            Trigger::Record => "record",
+        }
+    }
+}
+
 /// Case 2's rigid strip footing and its load servo (the `[footing]` group of docs/scene-reference.md: width,
-/// pressure, speed; the servo's numbers are an extension).
+/// pressure, speed; the protocol and the servo's numbers are an extension).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootingConfig {
@@ -15,7 +60,14 @@ pub struct FootingConfig {
     pub width: f64,
     /// Target surface load p, Pa: the servo holds the soil's reaction at 2 a p (N/m).
     pub pressure: f64,
-    /// Top speed of the footing, m/s: its approach speed, never exceeded by the servo.
+    /// `dead_load` (default) or `push` (the study's protocol).
+    #[serde(default)]
+    pub protocol: Protocol,
+    /// With `push`: which reading of the reaction stops the footing, `step` or `record`.
+    #[serde(default)]
+    pub trigger: Trigger,
+    /// Footing speed, m/s: with `dead_load` its approach speed, never exceeded by the
+    /// servo; with `push` the constant speed it is pushed at.
     #[serde(default = "default_footing_speed")]
     pub speed: f64,
     /// Centre of the footing, m.
@@ -31,8 +83,10 @@ pub struct FootingConfig {
     /// Start gap between the footing and the highest disk under it, in mean diameters.
     #[serde(default = "default_approach_gap")]
     pub approach_gap: f64,
-    /// A settlement beyond this (m) means the footing punched through: an error.
-    /// Default: the footing width.
+    /// With `dead_load`, a settlement beyond this (m) means the footing punched through: an
+    /// error. With `push`, a travel beyond it since the first contact ends the push with
+    /// the outcome `travel_limit` (the largest load reached is recorded). Default: the
+    /// footing width.
     #[serde(default)]
     pub max_settlement: Option<f64>,
     /// Time over which the load on the footing rises from 0 to 2 a p after its first

@@ -22,7 +22,7 @@ use crate::error::ConfigError;
 
 pub use backend::{BackendConfig, BackendKind, Preset, Rotations};
 pub use domain::{DomainConfig, Gravity};
-pub use footing::FootingConfig;
+pub use footing::{FootingConfig, Protocol, Trigger};
 pub use overrides::apply_override;
 pub use particles::Particles;
 pub use pour::Pour;

@@ -107,6 +107,8 @@ mod tests {
         FootingConfig {
             width: 0.045,
             pressure: 1000.0 / 0.045,
+            protocol: Default::default(),
+            trigger: Default::default(),
             speed: 0.01,
             x: 0.0,
             friction_angle: 0.0,

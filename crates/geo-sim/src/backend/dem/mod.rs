@@ -20,6 +20,7 @@
 //! bit-identical for any number of threads (tested).
 
 mod build;
+mod checkpoint;
 mod kernel;
 pub mod law;
 pub mod neighbours;
@@ -173,6 +174,25 @@ impl DemBackend {
         }
     }
 
+    /// The disks in slot order (the storage order, which a checkpoint keeps).
+    fn disks_in_slots(&self) -> Vec<Disk> {
+        self.kin
+            .iter()
+            .zip(&self.body)
+            .zip(&self.id)
+            .map(|((k, b), &id)| Disk {
+                id,
+                x: k.x[0],
+                z: k.x[1],
+                radius: k.r,
+                mass: b.m,
+                vx: k.v[0],
+                vz: k.v[1],
+                omega: k.omega,
+            })
+            .collect()
+    }
+
     /// The footing's reaction and contacts as the last step left them.
     fn read_footing(&mut self) {
         if let Some(f) = self.footing.as_mut() {
@@ -245,22 +265,7 @@ impl Backend for DemBackend {
     }
 
     fn disks(&self) -> Vec<Disk> {
-        let mut d: Vec<Disk> = self
-            .kin
-            .iter()
-            .zip(&self.body)
-            .zip(&self.id)
-            .map(|((k, b), &id)| Disk {
-                id,
-                x: k.x[0],
-                z: k.x[1],
-                radius: k.r,
-                mass: b.m,
-                vx: k.v[0],
-                vz: k.v[1],
-                omega: k.omega,
-            })
-            .collect();
+        let mut d = self.disks_in_slots();
         d.sort_unstable_by_key(|d| d.id);
         d
     }
@@ -391,6 +396,10 @@ impl Backend for DemBackend {
 
     fn set_stiffness_scale(&mut self, scale: f64) {
         self.scale_stiffness(scale);
+    }
+
+    fn checkpoint(&mut self) -> geo_core::Checkpoint {
+        DemBackend::checkpoint(self)
     }
 
     fn footing(&self) -> Option<FootingReading> {

@@ -174,6 +174,29 @@ impl RapierBackend {
         })
     }
 
+    /// A backend of `cfg` with the disks of `c` (in id order), at their velocities. rapier
+    /// carries no contact state a run could restore (its solver warm-starts from the
+    /// impulses of the step before, which it rebuilds within a few steps): a restored run
+    /// is another realisation of the same packing's continuation, not the same bits.
+    pub fn restore(cfg: &SimConfig, c: &geo_core::Checkpoint) -> Result<Self, SimError> {
+        let mut disks = c.disks.clone();
+        disks.sort_by_key(|d| d.id);
+        if disks.iter().enumerate().any(|(k, d)| d.id as usize != k) {
+            return Err(SimError::Checkpoint(
+                "disk ids are not 0..N, each once".into(),
+            ));
+        }
+        let cloud: Vec<DiskInit> = disks.iter().map(DiskInit::from).collect();
+        let mut b = Self::new(cfg, &cloud, c.seed)?;
+        for (h, d) in b.handles.iter().zip(&disks) {
+            let rb = &mut b.world.bodies[*h];
+            rb.set_linvel(Vector::new(d.vx, d.vz), true);
+            rb.set_angvel(d.omega, true);
+        }
+        b.steps = c.steps;
+        Ok(b)
+    }
+
     pub fn tuning(&self) -> &RapierTuning {
         &self.tuning
     }
@@ -397,6 +420,21 @@ impl Backend for RapierBackend {
     fn set_footing_velocity(&mut self, vz: f64) {
         if let Some(f) = &self.footing {
             self.world.bodies[f.body].set_linvel(Vector::new(0.0, vz), true);
+        }
+    }
+
+    fn checkpoint(&mut self) -> geo_core::Checkpoint {
+        geo_core::Checkpoint {
+            backend: self.name().into(),
+            seed: self.seed,
+            steps: self.steps,
+            sim_time: self.sim_time(),
+            dt: self.tuning.dt,
+            list_builds: 0,
+            disks: self.disks(),
+            walls: Vec::new(),
+            touching: Vec::new(),
+            springs: Vec::new(),
         }
     }
 

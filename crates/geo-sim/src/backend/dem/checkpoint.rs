@@ -1,0 +1,137 @@
+//! The DEM's checkpoint: its state at a list build, from which a restored backend continues
+//! bit for bit.
+//!
+//! A list build resets everything the steps derive (the pair constants, the chunks' layout
+//! and buffers, the force sums), so what is left after one is the disks in their slots,
+//! their boundary springs and the pairs' springs. `checkpoint` builds the list first and
+//! hands that out; `restore` builds a backend from the same slots (the build's sort of a
+//! sorted cloud is the identity), finds the same pairs and puts the springs back. Tested in
+//! `tests.rs`: a run continued from a checkpoint equals the run that wrote it, bit for bit.
+
+use geo_core::{Checkpoint, Spring, WallSpring};
+use std::sync::atomic::Ordering;
+
+use super::*;
+
+fn refuse(field: &str, value: String, allowed: &str) -> SimError {
+    ConfigError::OutOfRange {
+        field: field.into(),
+        value,
+        allowed: allowed.into(),
+    }
+    .into()
+}
+
+impl DemBackend {
+    /// The state to continue from (the footing, if any, is not part of it).
+    pub fn checkpoint(&mut self) -> Checkpoint {
+        self.rebuild();
+        self.rebuild_due.store(false, Ordering::Relaxed);
+        let disks = self.disks_in_slots();
+        let spring = |w: &WallState| WallSpring {
+            us: w.us,
+            fn_: w.fn_,
+            ft: w.ft,
+            overlap: w.overlap,
+        };
+        Checkpoint {
+            backend: self.name().into(),
+            seed: self.seed,
+            steps: self.steps,
+            sim_time: self.time,
+            dt: self.dt,
+            list_builds: self.builds,
+            disks,
+            walls: self
+                .walls
+                .iter()
+                .map(|w| w.each_ref().map(spring))
+                .collect(),
+            touching: self.touching.clone(),
+            springs: self
+                .pairs
+                .iter()
+                .filter(|p| p.us != 0.0)
+                .map(|p| Spring {
+                    i: p.i,
+                    j: p.j,
+                    us: p.us,
+                })
+                .collect(),
+        }
+    }
+
+    /// A backend of `cfg` in the state of `c`, which must come from a DEM of the same
+    /// grains, box and numerical settings (refused otherwise, naming what differs).
+    pub fn restore(cfg: &SimConfig, c: &Checkpoint) -> Result<Self, SimError> {
+        if c.backend != "dem" {
+            return Err(refuse(
+                "backend.kind",
+                "dem".into(),
+                &format!("{} (the backend that wrote the checkpoint)", c.backend),
+            ));
+        }
+        let n = c.disks.len();
+        if c.walls.len() != n || c.touching.len() != n {
+            return Err(SimError::Checkpoint(format!(
+                "{n} disks but {} wall states and {} contact masks",
+                c.walls.len(),
+                c.touching.len()
+            )));
+        }
+        let cloud: Vec<DiskInit> = c.disks.iter().map(DiskInit::from).collect();
+        let mut b = Self::new(cfg, &cloud, c.seed)?;
+        if b.dt.to_bits() != c.dt.to_bits() {
+            return Err(refuse(
+                "backend.dt",
+                b.dt.to_string(),
+                &format!(
+                    "the checkpoint's step {} s (same E, grains and backend settings)",
+                    c.dt
+                ),
+            ));
+        }
+        for (k, d) in c.disks.iter().enumerate() {
+            // The build sorted the slots again: a sorted cloud stays as it was.
+            if b.kin[k].x != [d.x, d.z] {
+                return Err(SimError::Checkpoint(format!(
+                    "slot {k} (disk {}) is not in the order of a list build",
+                    d.id
+                )));
+            }
+            if b.body[k].m.to_bits() != d.mass.to_bits() {
+                return Err(refuse(
+                    "particles.density",
+                    cfg.particles.density.to_string(),
+                    &format!("the density of the checkpoint's disks (disk {})", d.id),
+                ));
+            }
+            b.id[k] = d.id;
+            b.kin[k].v = [d.vx, d.vz];
+            b.kin[k].omega = d.omega;
+            b.walls[k] = c.walls[k].map(|w| WallState {
+                us: w.us,
+                fn_: w.fn_,
+                ft: w.ft,
+                overlap: w.overlap,
+            });
+            b.touching[k] = c.touching[k];
+        }
+        for s in &c.springs {
+            let q = b
+                .pairs
+                .binary_search_by_key(&(s.i, s.j), |p| (p.i, p.j))
+                .map_err(|_| {
+                    SimError::Checkpoint(format!(
+                        "the spring of slots {} and {} is not a pair of the list (another skin?)",
+                        s.i, s.j
+                    ))
+                })?;
+            b.pairs[q].us = s.us;
+        }
+        b.steps = c.steps;
+        b.time = c.sim_time;
+        b.builds = c.list_builds;
+        Ok(b)
+    }
+}
