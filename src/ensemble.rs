@@ -149,9 +149,7 @@ pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options) -> Outcome
             }
             None => Start::Pour,
         };
-        if let Start::Bed { checkpoint, .. } = &start {
-            seed = checkpoint.seed;
-        }
+        seed = start.seed_or(seed);
         let mut c = cfg.clone();
         c.scene.seed = seed;
         let e = run_experiment_from(&c, i, seed, &start, &mut |_| {}, &mut last)

@@ -6,8 +6,9 @@ use crate::scene::Table;
 use geo_core::Checkpoint;
 use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
+use geo_sim::config::Protocol;
 use geo_sim::scene::footing::{
-    FootingOutcome, LastState, deposit_bed, load as load_footing, restore_bed,
+    FootingEnd, FootingOutcome, LastState, deposit_bed, load as load_footing, restore_bed,
 };
 use geo_sim::scene::pour::PourOutcome;
 use geo_sim::{Progress, SimError};
@@ -71,8 +72,8 @@ pub struct FootingMeasures {
     pub geometry: Footing,
     /// How the loading ended, the reading that stopped a push (N/m), the travel since the
     /// first contact (m), the final velocity (m/s) and the travel at the peak (m).
-    pub protocol: &'static str,
-    pub end: &'static str,
+    pub protocol: Protocol,
+    pub end: FootingEnd,
     pub trigger_load: f64,
     pub travel: f64,
     pub velocity: f64,
@@ -89,6 +90,16 @@ pub enum Start {
         checkpoint: Checkpoint,
         from: String,
     },
+}
+
+impl Start {
+    /// The experiment's seed: a bed's own, else `poured` (the seed of a pour here).
+    pub fn seed_or(&self, poured: u64) -> u64 {
+        match self {
+            Start::Pour => poured,
+            Start::Bed { checkpoint, .. } => checkpoint.seed,
+        }
+    }
 }
 
 /// The depth profile of a packing, its gravity regression (sigma_zz = gamma (H - z)) and
@@ -250,8 +261,8 @@ pub fn run_experiment_from(
         target_load: f.target_load,
         peak_load: f.peak_load,
         settlement: f.settlement,
-        protocol: f.protocol.name(),
-        end: f.end.name(),
+        protocol: f.protocol,
+        end: f.end,
         trigger_load: f.trigger_load,
         travel: f.travel,
         velocity: f.velocity,
@@ -319,8 +330,8 @@ pub fn run_experiment_from(
         footing_peak_load: ff(|f| f.peak_load),
         footing_settlement: ff(|f| f.settlement),
         footing_bottom: ff(|f| f.geometry.bottom),
-        footing_protocol: footing.as_ref().map_or("", |f| f.protocol).into(),
-        footing_outcome: footing.as_ref().map_or("", |f| f.end).into(),
+        footing_protocol: footing.as_ref().map_or("", |f| f.protocol.name()).into(),
+        footing_outcome: footing.as_ref().map_or("", |f| f.end.name()).into(),
         footing_trigger_load: ff(|f| f.trigger_load),
         footing_travel: ff(|f| f.travel),
         footing_velocity: ff(|f| f.velocity),
@@ -423,13 +434,7 @@ pub fn write_last_state(
         ("contacts", geo_io::contacts_frame(index, s)?),
         ("footing", geo_io::footing_frame(index, &last.history)?),
     ];
-    std::fs::create_dir_all(dir).map_err(|source| geo_io::IoError::File {
-        path: dir.display().to_string(),
-        source,
-    })?;
-    for (name, df) in &mut tables {
-        geo_io::write_parquet_atomic(df, &dir.join(format!("{name}.parquet")))?;
-    }
+    geo_io::write_experiment(dir, &mut tables)?;
     geo_io::write_text_atomic(
         &dir.join("NOT_SETTLED.txt"),
         &format!(

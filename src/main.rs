@@ -269,16 +269,10 @@ fn run(a: RunArgs) -> Result<()> {
             .with_context(|| format!("--from {}", dir.display()))?,
         None => mesogeo::Start::Pour,
     };
-    let seed = match (&start, a.seed) {
-        (mesogeo::Start::Bed { checkpoint, .. }, Some(s)) if s != checkpoint.seed => {
-            anyhow::bail!(
-                "--seed {s} with --from: the bed was poured with seed {}; drop --seed",
-                checkpoint.seed
-            )
-        }
-        (mesogeo::Start::Bed { checkpoint, .. }, _) => checkpoint.seed,
-        (mesogeo::Start::Pour, s) => s.unwrap_or(cfg.scene.seed),
-    };
+    let seed = start.seed_or(a.seed.unwrap_or(cfg.scene.seed));
+    if let Some(s) = a.seed.filter(|&s| s != seed) {
+        anyhow::bail!("--seed {s} with --from: the bed was poured with seed {seed}; drop --seed");
+    }
     let mut cfg = cfg;
     cfg.scene.seed = seed;
     let mut rep = Reporter::new(&cfg.settle);
@@ -324,7 +318,9 @@ fn run(a: RunArgs) -> Result<()> {
              unbalanced force ratio = {:.2e}\nwrote {}/{{particles,contacts,stress,samples,profile,summary}}.parquet and scene.toml",
             match &e.footing {
                 // A push is measured where it stopped, moving: not a packing at rest.
-                Some(f) if f.end != "held" => "stopped the footing on",
+                Some(f) if f.end != mesogeo::geo_sim::scene::footing::FootingEnd::Held => {
+                    "stopped the footing on"
+                }
                 _ => "settled",
             },
             s.particles,
@@ -343,8 +339,8 @@ fn run(a: RunArgs) -> Result<()> {
             println!(
                 "footing ({}): {}, load {:.4e} N/m = {:.3} x 2ap after {:.2} mm of travel \
                  (settlement {:.2} mm), footing velocity {:.3e} m/s, kinetic energy ratio {:.2e}",
-                f.protocol,
-                f.end,
+                f.protocol.name(),
+                f.end.name(),
                 f.load,
                 f.load / f.target_load,
                 1e3 * f.travel,

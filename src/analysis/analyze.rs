@@ -126,9 +126,8 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     md.push_str(&outcomes::markdown(&footing_outcomes));
     if unreached > 0 {
         md.push_str(&format!(
-            "
-{unreached} experiments whose footing did not reach 2ap are left out of every              table but the outcomes.
-"
+            "\n{unreached} experiments whose footing did not reach 2ap are left out of every \
+             table but the outcomes.\n"
         ));
     }
     geo_io::write_parquet_atomic(

@@ -32,6 +32,13 @@ pub struct Outcomes {
     pub peak_travel: Estimate,
 }
 
+/// A `footing_outcome` whose load reached 2ap (`held`, `triggered`): the experiments the
+/// study's statistics are made of.
+pub fn reached(outcome: &str) -> bool {
+    geo_sim::scene::footing::FootingEnd::named(outcome)
+        .is_some_and(geo_sim::scene::footing::FootingEnd::reached)
+}
+
 fn mean_of(v: &[f64]) -> Estimate {
     let ids: Vec<u64> = (0..v.len() as u64).collect();
     Clustered::new(v, &ids).mean_interval(0.95)
@@ -69,8 +76,8 @@ pub fn footing_outcomes(summary: &DataFrame) -> Result<Vec<Outcomes>, ReportErro
             }
         }
         counts.sort();
-        let ok = |k: &usize| outcome[*k] == "held" || outcome[*k] == "triggered";
-        let (hit, miss): (Vec<usize>, Vec<usize>) = rows.iter().partition(|k| ok(k));
+        let (hit, miss): (Vec<usize>, Vec<usize>) =
+            rows.iter().partition(|&&k| reached(&outcome[k]));
         let pick = |v: &[f64], set: &[usize]| set.iter().map(|&k| v[k]).collect::<Vec<f64>>();
         let ratio =
             |v: &[f64], set: &[usize]| set.iter().map(|&k| v[k] / target[k]).collect::<Vec<f64>>();

@@ -79,7 +79,7 @@ pub fn reached_only(
     let keep: std::collections::HashSet<u64> = ex
         .iter()
         .zip(&outcome)
-        .filter(|(_, o)| o.is_empty() || o.as_str() == "held" || o.as_str() == "triggered")
+        .filter(|(_, o)| o.is_empty() || super::outcomes::reached(o))
         .map(|(e, _)| *e)
         .collect();
     let dropped = ex.len() - keep.len();

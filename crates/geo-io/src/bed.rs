@@ -9,16 +9,9 @@ use geo_core::{Checkpoint, Disk, Spring, WallSpring};
 use polars::prelude::*;
 
 use crate::IoError;
-use crate::frames::frame;
-use crate::read::{column_f64, column_str, column_u64};
+use crate::frames::{col, frame};
+use crate::read::{column_f64, column_str, column_u64, disks_of};
 use crate::write::read_parquet;
-
-fn col<T: ?Sized, V>(name: &str, v: V) -> Column
-where
-    Series: NamedFrom<V, T>,
-{
-    Column::from(Series::new(name.into(), v))
-}
 
 /// The four wall-state columns (us, fn, ft, overlap) of each boundary, in `WallSpring` order.
 const WALLS: [[&str; 4]; 4] = [
@@ -117,26 +110,11 @@ pub fn read_bed(dir: &Path) -> Result<Checkpoint, IoError> {
     }
     let f = |name: &str| column_f64(&df, name, &bp);
     let u = |name: &str| column_u64(&df, name, &bp);
-    let (slot, id) = (u(bed::SLOT)?, u(bed::ID)?);
+    let slot = u(bed::SLOT)?;
     if slot.iter().enumerate().any(|(k, &s)| s != k as u64) {
         return Err(bad("slots are not 0..N in order".into()));
     }
-    let (x, z, r, m) = (f(bed::X)?, f(bed::Z)?, f(bed::RADIUS)?, f(bed::MASS)?);
-    let (vx, vz, w) = (f(bed::VX)?, f(bed::VZ)?, f(bed::OMEGA)?);
-    let disks: Vec<Disk> = (0..n)
-        .map(|k| {
-            Ok(Disk {
-                id: u32::try_from(id[k]).map_err(|_| bad(format!("id {} at row {k}", id[k])))?,
-                x: x[k],
-                z: z[k],
-                radius: r[k],
-                mass: m[k],
-                vx: vx[k],
-                vz: vz[k],
-                omega: w[k],
-            })
-        })
-        .collect::<Result<_, IoError>>()?;
+    let disks = disks_of(&df, &bp)?;
     if let Some(k) = disks
         .iter()
         .position(|d| !(d.x.is_finite() && d.z.is_finite() && d.radius > 0.0 && d.mass > 0.0))

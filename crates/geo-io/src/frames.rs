@@ -43,7 +43,7 @@ pub fn frame(table: &Table, height: usize, cols: Vec<Column>) -> Result<DataFram
     DataFrame::new(height, cols).map_err(|e| err(e.to_string()))
 }
 
-fn col<T: ?Sized, V>(name: &str, v: V) -> Column
+pub(crate) fn col<T: ?Sized, V>(name: &str, v: V) -> Column
 where
     Series: NamedFrom<V, T>,
 {

@@ -9,74 +9,105 @@ use polars::prelude::*;
 use crate::IoError;
 use crate::write::read_parquet;
 
+fn bad(path: &Path, message: String) -> IoError {
+    IoError::Column {
+        path: path.display().to_string(),
+        message,
+    }
+}
+
+/// Column `name` of `df` (read from `path`); missing, an error naming the file and listing
+/// the columns there are.
+fn lookup<'a>(df: &'a DataFrame, name: &str, path: &Path) -> Result<&'a Column, IoError> {
+    df.column(name).map_err(|_| {
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        bad(
+            path,
+            format!("no column {name:?} (columns: {})", names.join(", ")),
+        )
+    })
+}
+
+/// The values of column `name`, a null an error naming its row.
+fn without_nulls<T>(
+    values: impl Iterator<Item = Option<T>>,
+    name: &str,
+    path: &Path,
+) -> Result<Vec<T>, IoError> {
+    values
+        .enumerate()
+        .map(|(k, v)| v.ok_or_else(|| bad(path, format!("column {name:?} has a null at row {k}"))))
+        .collect()
+}
+
 /// Column `name` of `df` (read from `path`) as f64 values; a missing column (the error lists
 /// the columns there are), a non-numeric one or a null is an error naming the file.
 pub fn column_f64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<f64>, IoError> {
-    let bad = |m: String| IoError::Column {
-        path: path.display().to_string(),
-        message: m,
-    };
-    let c = df
-        .column(name)
-        .map_err(|_| {
-            let names: Vec<String> = df
-                .get_column_names()
-                .iter()
-                .map(|s| s.to_string())
-                .collect();
-            bad(format!(
-                "no column {name:?} (columns: {})",
-                names.join(", ")
-            ))
-        })?
+    let c = lookup(df, name, path)?
         .cast(&DataType::Float64)
-        .map_err(|e| bad(format!("column {name:?}: {e}")))?;
-    let ca = c.f64().map_err(|e| bad(format!("column {name:?}: {e}")))?;
-    ca.iter()
-        .enumerate()
-        .map(|(k, v)| v.ok_or_else(|| bad(format!("column {name:?} has a null at row {k}"))))
-        .collect()
+        .map_err(|e| bad(path, format!("column {name:?}: {e}")))?;
+    let ca = c
+        .f64()
+        .map_err(|e| bad(path, format!("column {name:?}: {e}")))?;
+    without_nulls(ca.iter(), name, path)
 }
 
 /// Column `name` of `df` (read from `path`) as unsigned integers, exactly (seeds pass
 /// 2^53, which f64 would round); a missing, non-integer or negative column, or a null, is
 /// an error naming the file.
 pub fn column_u64(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<u64>, IoError> {
-    let bad = |m: String| IoError::Column {
-        path: path.display().to_string(),
-        message: m,
-    };
-    let c = df
-        .column(name)
-        .map_err(|_| bad(format!("no column {name:?}")))?;
+    let c = lookup(df, name, path)?;
     if !c.dtype().is_integer() {
-        return Err(bad(format!(
-            "column {name:?} is {}, not an integer",
-            c.dtype()
-        )));
+        return Err(bad(
+            path,
+            format!("column {name:?} is {}, not an integer", c.dtype()),
+        ));
     }
     let c = c
         .strict_cast(&DataType::UInt64)
-        .map_err(|e| bad(format!("column {name:?}: {e}")))?;
-    let ca = c.u64().map_err(|e| bad(format!("column {name:?}: {e}")))?;
-    ca.iter()
-        .enumerate()
-        .map(|(k, v)| v.ok_or_else(|| bad(format!("column {name:?} has a null at row {k}"))))
-        .collect()
+        .map_err(|e| bad(path, format!("column {name:?}: {e}")))?;
+    let ca = c
+        .u64()
+        .map_err(|e| bad(path, format!("column {name:?}: {e}")))?;
+    without_nulls(ca.iter(), name, path)
 }
 
 /// Column `name` of `df` (read from `path`) as text, nulls as "": a missing or non-text
 /// column is an error naming the file.
 pub fn column_str(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<String>, IoError> {
-    let bad = |m: String| IoError::Column {
-        path: path.display().to_string(),
-        message: m,
-    };
-    let c = df
-        .column(name)
-        .map_err(|_| bad(format!("no column {name:?}")))?;
-    let ca = c.str().map_err(|e| bad(format!("column {name:?}: {e}")))?;
+    let ca = lookup(df, name, path)?
+        .str()
+        .map_err(|e| bad(path, format!("column {name:?}: {e}")))?;
     Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
+
+/// The disks of a table with the columns of `particles.parquet` (`id`, `x`, `z`, `radius`,
+/// `mass`, `vx`, `vz`, `omega`; `bed.parquet` has them too), in row order.
+pub(crate) fn disks_of(df: &DataFrame, path: &Path) -> Result<Vec<Disk>, IoError> {
+    use geo_core::schema::particles as p;
+    let f = |n: &str| column_f64(df, n, path);
+    let id = column_u64(df, p::ID, path)?;
+    let (x, z, r, m) = (f(p::X)?, f(p::Z)?, f(p::RADIUS)?, f(p::MASS)?);
+    let (vx, vz, w) = (f(p::VX)?, f(p::VZ)?, f(p::OMEGA)?);
+    (0..id.len())
+        .map(|k| {
+            Ok(Disk {
+                id: u32::try_from(id[k])
+                    .map_err(|_| bad(path, format!("id {} at row {k}", id[k])))?,
+                x: x[k],
+                z: z[k],
+                radius: r[k],
+                mass: m[k],
+                vx: vx[k],
+                vz: vz[k],
+                omega: w[k],
+            })
+        })
+        .collect()
 }
 
 /// The disks, contacts and (when `stress.parquet` exists) stresses of a `mesogeo run` folder.
@@ -85,30 +116,7 @@ pub fn read_run(
     dir: &Path,
 ) -> Result<(Vec<Disk>, Vec<Contact>, Option<Vec<ExtensiveStress>>), IoError> {
     let pp = dir.join("particles.parquet");
-    let p = read_parquet(&pp)?;
-    let f = |n: &str| column_f64(&p, n, &pp);
-    let (id, x, z, r, m, vx, vz, w) = (
-        f("id")?,
-        f("x")?,
-        f("z")?,
-        f("radius")?,
-        f("mass")?,
-        f("vx")?,
-        f("vz")?,
-        f("omega")?,
-    );
-    let disks: Vec<Disk> = (0..id.len())
-        .map(|k| Disk {
-            id: id[k] as u32,
-            x: x[k],
-            z: z[k],
-            radius: r[k],
-            mass: m[k],
-            vx: vx[k],
-            vz: vz[k],
-            omega: w[k],
-        })
-        .collect();
+    let disks = disks_of(&read_parquet(&pp)?, &pp)?;
     let cp = dir.join("contacts.parquet");
     let c = read_parquet(&cp)?;
     let g = |n: &str| column_f64(&c, n, &cp);

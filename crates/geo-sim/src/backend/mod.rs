@@ -9,8 +9,8 @@ pub mod rapier;
 
 use geo_core::{Checkpoint, Disk, Footing, Snapshot};
 
-use crate::config::{BackendKind, SimConfig};
-use crate::error::{ConfigError, SimError};
+use crate::config::{BackendKind, SimConfig, out_of_range};
+use crate::error::SimError;
 use crate::generate::DiskInit;
 
 /// What a scene needs from a physics engine.
@@ -189,11 +189,11 @@ pub(crate) fn snapshot_of(
 /// The configured backend in the state of a checkpoint written by the same backend kind.
 pub fn restore(cfg: &SimConfig, c: &Checkpoint) -> Result<Box<dyn Backend>, SimError> {
     if c.backend != cfg.backend.kind.name() {
-        return Err(ConfigError::OutOfRange {
-            field: "backend.kind".into(),
-            value: cfg.backend.kind.name().into(),
-            allowed: format!("{} (the backend that wrote the checkpoint)", c.backend),
-        }
+        return Err(out_of_range(
+            "backend.kind",
+            cfg.backend.kind.name(),
+            &format!("{} (the backend that wrote the checkpoint)", c.backend),
+        )
         .into());
     }
     match cfg.backend.kind {

@@ -57,6 +57,18 @@ impl FootingEnd {
         }
     }
 
+    /// The outcome of a `footing_outcome` value, if it is one.
+    pub fn named(name: &str) -> Option<Self> {
+        [
+            Self::Held,
+            Self::Triggered,
+            Self::TravelLimit,
+            Self::TimeLimit,
+        ]
+        .into_iter()
+        .find(|e| e.name() == name)
+    }
+
     /// The load reached its target (at rest, or at the trigger).
     pub fn reached(self) -> bool {
         matches!(self, FootingEnd::Held | FootingEnd::Triggered)
@@ -279,7 +291,7 @@ pub fn load(
             history: history.to_vec(),
         });
     };
-    loop {
+    let (end, snap, balance, settlement, travel) = loop {
         // Up to the next check, the drive after every step (in one parallel region on the
         // DEM); a punch-through, the floor, the trigger or the travel limit stops it.
         let (mut stop, mut reading) = (None, None);
@@ -389,28 +401,8 @@ pub fn load(
                 settlement,
             }),
         });
-        let mut outcome = |end: FootingEnd, snap: Snapshot| FootingOutcome {
-            deposited: deposited.clone(),
-            bed: checkpoint.clone(),
-            load: snap.footing_reaction(),
-            snapshot: snap,
-            balance: bal,
-            history: std::mem::take(&mut history),
-            protocol: ft.protocol,
-            end,
-            target_load: target,
-            trigger_load,
-            settlement,
-            surface,
-            travel,
-            velocity: v,
-            peak_load: peak,
-            peak_travel,
-            wall_time: start.elapsed().as_secs_f64(),
-            settings: b.settings(),
-        };
         if let Some(end) = end {
-            return Ok(outcome(end, snap));
+            break (end, snap, bal, settlement, travel);
         }
         if push {
             continue;
@@ -427,7 +419,7 @@ pub fn load(
             0
         };
         if held >= cfg.settle.consecutive_checks {
-            return Ok(outcome(FootingEnd::Held, snap));
+            break (FootingEnd::Held, snap, bal, settlement, travel);
         }
         if k >= max_steps {
             let failing =
@@ -441,7 +433,27 @@ pub fn load(
             });
         }
         worst = 0.0;
-    }
+    };
+    Ok(FootingOutcome {
+        deposited,
+        bed: checkpoint,
+        load: snap.footing_reaction(),
+        snapshot: snap,
+        balance,
+        history,
+        protocol: ft.protocol,
+        end,
+        target_load: target,
+        trigger_load,
+        settlement,
+        surface,
+        travel,
+        velocity: v,
+        peak_load: peak,
+        peak_travel,
+        wall_time: start.elapsed().as_secs_f64(),
+        settings: b.settings(),
+    })
 }
 
 /// The criteria of a dead load's rest that failed at the last check, each with its value

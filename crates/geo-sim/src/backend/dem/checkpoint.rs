@@ -12,14 +12,28 @@ use geo_core::{Checkpoint, Spring, WallSpring};
 use std::sync::atomic::Ordering;
 
 use super::*;
+use crate::config::out_of_range;
 
-fn refuse(field: &str, value: String, allowed: &str) -> SimError {
-    ConfigError::OutOfRange {
-        field: field.into(),
-        value,
-        allowed: allowed.into(),
+impl From<&WallState> for WallSpring {
+    fn from(w: &WallState) -> Self {
+        Self {
+            us: w.us,
+            fn_: w.fn_,
+            ft: w.ft,
+            overlap: w.overlap,
+        }
     }
-    .into()
+}
+
+impl From<WallSpring> for WallState {
+    fn from(w: WallSpring) -> Self {
+        Self {
+            us: w.us,
+            fn_: w.fn_,
+            ft: w.ft,
+            overlap: w.overlap,
+        }
+    }
 }
 
 impl DemBackend {
@@ -28,12 +42,6 @@ impl DemBackend {
         self.rebuild();
         self.rebuild_due.store(false, Ordering::Relaxed);
         let disks = self.disks_in_slots();
-        let spring = |w: &WallState| WallSpring {
-            us: w.us,
-            fn_: w.fn_,
-            ft: w.ft,
-            overlap: w.overlap,
-        };
         Checkpoint {
             backend: self.name().into(),
             seed: self.seed,
@@ -45,7 +53,7 @@ impl DemBackend {
             walls: self
                 .walls
                 .iter()
-                .map(|w| w.each_ref().map(spring))
+                .map(|w| w.each_ref().map(WallSpring::from))
                 .collect(),
             touching: self.touching.clone(),
             springs: self
@@ -61,16 +69,10 @@ impl DemBackend {
         }
     }
 
-    /// A backend of `cfg` in the state of `c`, which must come from a DEM of the same
-    /// grains, box and numerical settings (refused otherwise, naming what differs).
+    /// A backend of `cfg` in the state of `c`, which must come from a DEM (`backend::restore`
+    /// checks the kind) of the same grains, box and numerical settings (refused otherwise,
+    /// naming what differs).
     pub fn restore(cfg: &SimConfig, c: &Checkpoint) -> Result<Self, SimError> {
-        if c.backend != "dem" {
-            return Err(refuse(
-                "backend.kind",
-                "dem".into(),
-                &format!("{} (the backend that wrote the checkpoint)", c.backend),
-            ));
-        }
         let n = c.disks.len();
         if c.walls.len() != n || c.touching.len() != n {
             return Err(SimError::Checkpoint(format!(
@@ -82,14 +84,15 @@ impl DemBackend {
         let cloud: Vec<DiskInit> = c.disks.iter().map(DiskInit::from).collect();
         let mut b = Self::new(cfg, &cloud, c.seed)?;
         if b.dt.to_bits() != c.dt.to_bits() {
-            return Err(refuse(
+            return Err(out_of_range(
                 "backend.dt",
-                b.dt.to_string(),
+                b.dt,
                 &format!(
                     "the checkpoint's step {} s (same E, grains and backend settings)",
                     c.dt
                 ),
-            ));
+            )
+            .into());
         }
         for (k, d) in c.disks.iter().enumerate() {
             // The build sorted the slots again: a sorted cloud stays as it was.
@@ -100,21 +103,17 @@ impl DemBackend {
                 )));
             }
             if b.body[k].m.to_bits() != d.mass.to_bits() {
-                return Err(refuse(
+                return Err(out_of_range(
                     "particles.density",
-                    cfg.particles.density.to_string(),
+                    cfg.particles.density,
                     &format!("the density of the checkpoint's disks (disk {})", d.id),
-                ));
+                )
+                .into());
             }
             b.id[k] = d.id;
             b.kin[k].v = [d.vx, d.vz];
             b.kin[k].omega = d.omega;
-            b.walls[k] = c.walls[k].map(|w| WallState {
-                us: w.us,
-                fn_: w.fn_,
-                ft: w.ft,
-                overlap: w.overlap,
-            });
+            b.walls[k] = c.walls[k].map(WallState::from);
             b.touching[k] = c.touching[k];
         }
         for s in &c.springs {
