@@ -227,7 +227,9 @@ fn footing_run_writes_its_history_and_the_point_comparison() {
     let text = common::scene_toml("cli-footing", 5, 300, 0.2)
         + "\n[footing]\nwidth = 0.04\npressure = 5000.0\n\
            [[control_points]]\nname = \"O\"\nx = 0.0\ndepth = 0.04\narea = 2.5e-5\n\
-           [[control_points]]\nname = \"A\"\nratio = 1.0\nside = \"left\"\ndepth = 0.04\narea = 2.5e-5\n";
+           [[control_points]]\nname = \"A\"\nratio = 1.0\nside = \"left\"\ndepth = 0.04\narea = 2.5e-5\n\
+           [[control_rows]]\nname = \"F\"\ndepths = [0.03, 0.05]\nspacing_diameters = 4.0\n\
+           wall_margin_diameters = 2.0\narea = 2.5e-5\n";
     let scene = scene_file(tmp.path(), &text);
     let ens = tmp.path().join("ens");
     let o = mesogeo(&[
@@ -260,7 +262,8 @@ fn footing_run_writes_its_history_and_the_point_comparison() {
     }
     assert!(h.height() > 10);
     let c = read("control.parquet");
-    assert_eq!(c.height(), 2);
+    // O and A, then the rows' points: 5 each, 4 D apart within 2 D of the walls.
+    assert_eq!(c.height(), 2 + 2 * 5);
     for col in [
         "point",
         "x",
@@ -304,6 +307,34 @@ fn footing_run_writes_its_history_and_the_point_comparison() {
     assert!(
         codes.iter().any(|j| j == Some(-4)),
         "footing contacts have j = -4"
+    );
+    // Under a footing the rows are one field figure per component, the single points keep
+    // their own figures, and no row point gets figures of its own.
+    let o = mesogeo(&["analyze", &ens.display().to_string()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = ens.join("report");
+    for f in ["F_szz.png", "F_sxx.svg", "O_szz_pdf.png", "A_k0.png"] {
+        assert!(report.join(f).is_file(), "report lacks {f}");
+    }
+    let names: Vec<String> = std::fs::read_dir(&report)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.starts_with("F_0_") || n.starts_with("F_1_")),
+        "{names:?}"
+    );
+    // s and the rotation of the mean tensor at each single point, beside the theory's.
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    let state = md
+        .split("## Stress state at each point")
+        .nth(1)
+        .expect("a stress-state section");
+    assert!(
+        state.contains("\n| O | 2 | ") && state.contains("\n| A | 2 | "),
+        "{state}"
     );
 }
 

@@ -8,7 +8,7 @@ use geo_stats::compare::{CompareParams, FootingParams, Row, comparison_frame, co
 use geo_stats::fit::FitOptions;
 
 use super::AnalysisError;
-use super::{correlation, figures, outcomes, report, samples};
+use super::{correlation, figures, outcomes, report, samples, state};
 
 /// What an analysis produced.
 #[derive(Debug, Clone)]
@@ -54,7 +54,11 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     let cfg = one_scene(dir)?;
     let samples_df = geo_io::read_parts(dir, "samples.parquet")?;
     let summary = geo_io::read_parts(dir, "summary.parquet")?;
-    let footing_outcomes = outcomes::footing_outcomes(&summary)?;
+    let (failures, protocol) = match &cfg.footing {
+        Some(f) => (outcomes::recorded_failures(dir)?, f.protocol.name()),
+        None => (Vec::new(), ""),
+    };
+    let footing_outcomes = outcomes::footing_outcomes(&summary, &failures, protocol)?;
     let (samples_df, summary, unreached) = samples::reached_only(samples_df, summary)?;
     std::fs::create_dir_all(out).map_err(|source| geo_io::IoError::File {
         path: out.display().to_string(),
@@ -97,7 +101,16 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     .map_err(|e| AnalysisError::Table(format!("{}: {e}", dir.display())))?;
     let mut df = comparison_frame(&rows)?;
     let key = samples::group_key(&samples_df, cfg.footing.is_some());
-    let mut figs = figures::report_figures(&samples_df, key, out)?;
+    // Under a footing the rows' points are drawn as one field figure per set, not one
+    // figure each.
+    let field = cfg.footing.is_some() && !cfg.control_rows.is_empty();
+    let singles: Vec<String> = cfg.control_points.iter().map(|c| c.name.clone()).collect();
+    let mut figs = figures::report_figures(&samples_df, key, field.then_some(&singles[..]), out)?;
+    if field {
+        let points = crate::points::resolve_control_points(&cfg)
+            .map_err(|e| AnalysisError::Table(e.to_string()))?;
+        figs.extend(figures::field_figures(&rows, &points, out)?);
+    }
     let stats = report::packing_stats(&summary);
     // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
     // per-disk stresses (an ensemble may have skipped them: `[output] tables`).
@@ -123,6 +136,14 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     }
     let twice = report::exceed_twice(&samples_df, key)?;
     let mut md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figs);
+    if cfg.footing.is_some() {
+        md.push_str(&state::markdown(&state::point_states(
+            &samples_df,
+            key,
+            &singles,
+            &rows,
+        )?));
+    }
     md.push_str(&outcomes::markdown(&footing_outcomes));
     if unreached > 0 {
         md.push_str(&format!(

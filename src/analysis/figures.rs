@@ -16,6 +16,9 @@ use geo_stats::fit::{Family, Model};
 use geo_stats::tables::{pdf_table, qq_table};
 use polars::prelude::DataFrame;
 
+use geo_core::ControlPointSpec;
+use geo_stats::compare::Row;
+
 use super::correlation::RowCorrelation;
 use super::samples::{ReportError, by_point};
 
@@ -203,16 +206,97 @@ pub fn correlation_figure(c: &RowCorrelation, out: &Path) -> Result<Vec<PathBuf>
 pub fn report_figures(
     samples: &DataFrame,
     key: &str,
+    only: Option<&[String]>,
     out: &Path,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
     for ((name, xx), (_, zz)) in by_point(samples, key, "sxx")?
         .into_iter()
         .zip(by_point(samples, key, "szz")?)
+        .filter(|((name, _), _)| only.is_none_or(|o| o.contains(name)))
     {
         files.extend(stress_figures(&name, "szz", &zz, out)?);
         files.extend(stress_figures(&name, "sxx", &xx, out)?);
         files.extend(k0_figure(&name, &xx, &zz, out)?);
+    }
+    Ok(files)
+}
+
+/// One row of a field figure: its depth (m), name, and (x, ratio, lo, hi) per point.
+type RowSeries = (f64, String, Vec<(f64, f64, f64, f64)>);
+
+/// Under a footing, the field along each row of points: the measured mean of each point's
+/// extensive stress over the theory's (gravity plus Flamant's strip load at each
+/// experiment's measured load and base, `geo_stats::compare`) against x, one series per row
+/// depth, with the measured mean's experiment-level 95 % interval over the same theory mean.
+/// `FIELD_szz` and `FIELD_sxx`, one pair per point set.
+pub fn field_figures(
+    rows: &[Row],
+    points: &[ControlPointSpec],
+    out: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut sets: Vec<&str> = points
+        .iter()
+        .filter(|p| p.set != p.name)
+        .map(|p| p.set.as_str())
+        .collect();
+    sets.dedup();
+    let mut files = Vec::new();
+    for set in sets {
+        for comp in ["szz", "sxx"] {
+            let mut series: Vec<RowSeries> = Vec::new();
+            for p in points.iter().filter(|p| p.set == set) {
+                let Some(r) = rows
+                    .iter()
+                    .find(|r| r.point == p.name && r.component == comp)
+                else {
+                    continue;
+                };
+                let e = r.expected_mean;
+                let v = (p.x, r.sample_mean / e, r.sample_lo / e, r.sample_hi / e);
+                match series.iter_mut().find(|s| s.1 == p.row) {
+                    Some(s) => s.2.push(v),
+                    None => series.push((p.depth, p.row.clone(), vec![v])),
+                }
+            }
+            if series.is_empty() {
+                continue;
+            }
+            series.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut layers: Vec<Layer> = series
+                .into_iter()
+                .map(|(depth, _, points)| Layer::ErrorBars {
+                    points,
+                    label: format!("depth {:.3} m below H0", depth),
+                })
+                .collect();
+            let xs: Vec<f64> = points
+                .iter()
+                .filter(|p| p.set == set)
+                .map(|p| p.x)
+                .collect();
+            let (lo, hi) = xs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            layers.push(Layer::Line {
+                points: vec![(lo, 1.0), (hi, 1.0)],
+                label: "theory".into(),
+            });
+            let c = if comp == "szz" { "zz" } else { "xx" };
+            let fig = Figure {
+                title: format!(
+                    "{set}: mean S_{c} over gravity + Flamant, along rows (95 % over experiments)"
+                ),
+                x_label: "x from the footing centre, m".into(),
+                y_label: format!("measured / theory mean S_{c}"),
+                log_x: false,
+                log_y: false,
+                layers,
+            };
+            files.extend(write_figure(&fig, &out.join(format!("{set}_{comp}")))?);
+        }
     }
     Ok(files)
 }

@@ -1,8 +1,8 @@
 //! Analyses of ensembles, a library the CLI only calls: read an ensemble and compare it
 //! with theory (`analyze`), its tables and report (`report`), figures (`figures`), the row
 //! correlation (`correlation`), the samples grouped by point or row (`samples`), how Case 2's
-//! footings ended (`outcomes`), several
-//! ensembles side by side (`compare`).
+//! footings ended (`outcomes`), the stress state at each point under a footing (`state`),
+//! several ensembles side by side (`compare`).
 
 pub mod analyze;
 pub mod compare;
@@ -11,6 +11,7 @@ pub mod figures;
 pub mod outcomes;
 pub mod report;
 pub mod samples;
+pub mod state;
 
 /// Why an analysis failed.
 #[derive(Debug, thiserror::Error)]

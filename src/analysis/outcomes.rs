@@ -44,9 +44,50 @@ fn mean_of(v: &[f64]) -> Estimate {
     Clustered::new(v, &ids).mean_interval(0.95)
 }
 
-/// The outcomes of `summary` (the concatenated `summary.parquet` of an ensemble), one entry
-/// per protocol; empty for Case 1 or files without the footing columns.
-pub fn footing_outcomes(summary: &DataFrame) -> Result<Vec<Outcomes>, ReportError> {
+/// The footing failures an ensemble recorded under `dir` (`failed/eNNNNNN.txt`, removed
+/// when a rerun succeeds), each as an outcome name: `punched_through`, `floor` or
+/// `not_held`. A failure before the footing (a pour that did not settle) is no footing
+/// outcome and is left out; so is a failure whose message is not the footing's.
+pub fn recorded_failures(dir: &Path) -> Result<Vec<String>, ReportError> {
+    let files = geo_io::find_files(dir, |p| {
+        p.parent()
+            .and_then(Path::file_name)
+            .is_some_and(|n| n == "failed")
+            && p.extension().is_some_and(|e| e == "txt")
+    })?;
+    let mut out = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).map_err(|source| geo_io::IoError::File {
+            path: f.display().to_string(),
+            source,
+        })?;
+        if let Some(name) = failure_outcome(&text) {
+            out.push(name.to_string());
+        }
+    }
+    Ok(out)
+}
+
+/// The outcome a footing failure's message names (`SimError`'s texts).
+fn failure_outcome(message: &str) -> Option<&'static str> {
+    [
+        ("footing punched through", "punched_through"),
+        ("footing reached the floor", "floor"),
+        ("footing load not held", "not_held"),
+    ]
+    .into_iter()
+    .find_map(|(text, name)| message.contains(text).then_some(name))
+}
+
+/// The outcomes of `summary` (the concatenated `summary.parquet` of an ensemble) and of the
+/// footing `failures` it recorded (`recorded_failures`, all of the scene's `protocol`), one
+/// entry per protocol; empty for Case 1 or files without the footing columns. A failure is
+/// an experiment whose load was not carried: it counts in the fraction that reached 2ap.
+pub fn footing_outcomes(
+    summary: &DataFrame,
+    failures: &[String],
+    protocol_of_failures: &str,
+) -> Result<Vec<Outcomes>, ReportError> {
     let file = Path::new("summary.parquet");
     let (Ok(protocol), Ok(outcome)) = (
         geo_io::column_str(summary, su::FOOTING_PROTOCOL, file),
@@ -60,19 +101,31 @@ pub fn footing_outcomes(summary: &DataFrame) -> Result<Vec<Outcomes>, ReportErro
     let (travel, peak_travel) = (f(su::FOOTING_TRAVEL)?, f(su::FOOTING_PEAK_TRAVEL)?);
     let ke = f(su::KINETIC_ENERGY_RATIO)?;
     let unbalanced = f(su::UNBALANCED_FORCE_RATIO)?;
-    let mut names: Vec<&String> = protocol.iter().filter(|p| !p.is_empty()).collect();
+    let mut names: Vec<&str> = protocol
+        .iter()
+        .map(String::as_str)
+        .filter(|p| !p.is_empty())
+        .collect();
+    if !failures.is_empty() {
+        names.push(protocol_of_failures);
+    }
     names.sort();
     names.dedup();
     let mut out = Vec::new();
     for name in names {
         let rows: Vec<usize> = (0..protocol.len())
-            .filter(|&k| &protocol[k] == name)
+            .filter(|&k| protocol[k] == name)
             .collect();
+        let failed: &[String] = if name == protocol_of_failures {
+            failures
+        } else {
+            &[]
+        };
         let mut counts: Vec<(String, usize)> = Vec::new();
-        for &k in &rows {
-            match counts.iter_mut().find(|(o, _)| *o == outcome[k]) {
+        for o in rows.iter().map(|&k| &outcome[k]).chain(failed) {
+            match counts.iter_mut().find(|(c, _)| c == o) {
                 Some(c) => c.1 += 1,
-                None => counts.push((outcome[k].clone(), 1)),
+                None => counts.push((o.clone(), 1)),
             }
         }
         counts.sort();
@@ -81,11 +134,12 @@ pub fn footing_outcomes(summary: &DataFrame) -> Result<Vec<Outcomes>, ReportErro
         let pick = |v: &[f64], set: &[usize]| set.iter().map(|&k| v[k]).collect::<Vec<f64>>();
         let ratio =
             |v: &[f64], set: &[usize]| set.iter().map(|&k| v[k] / target[k]).collect::<Vec<f64>>();
+        let experiments = rows.len() + failed.len();
         out.push(Outcomes {
-            protocol: name.clone(),
-            experiments: rows.len(),
+            protocol: name.to_string(),
+            experiments,
             counts,
-            reached: proportion(hit.len(), rows.len(), 0.95),
+            reached: proportion(hit.len(), experiments, 0.95),
             travel: mean_of(&pick(&travel, &hit)),
             kinetic_energy_ratio: mean_of(&pick(&ke, &hit)),
             unbalanced_force_ratio: mean_of(&pick(&unbalanced, &hit)),
@@ -122,7 +176,9 @@ pub fn markdown(outcomes: &[Outcomes]) -> String {
         "\n## Footing outcomes\n\nOne row per protocol; intervals 95 % over experiments (Wilson \
          for the fraction, t for means). \"At 2ap\": over the experiments whose load reached it \
          (held at rest, or a push triggered); \"short of 2ap\": over the others, the largest \
-         load and where it came. Only experiments that reached 2ap enter the tables above.\n\n\
+         load and where it came (failed loadings, which the ensemble keeps in `failed/`, count \
+         among the experiments and outcomes only). Only experiments that reached 2ap enter the \
+         tables above.\n\n\
          | protocol | experiments | outcomes | reached 2ap | travel at 2ap (mm) | kinetic energy ratio at 2ap | unbalanced force ratio at 2ap | load / 2ap at the end | short of 2ap: peak / 2ap | short of 2ap: travel at the peak (mm) |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for o in outcomes {
@@ -174,7 +230,7 @@ mod tests {
             ],
         )
         .unwrap();
-        let o = footing_outcomes(&df).unwrap();
+        let o = footing_outcomes(&df, &[], "push").unwrap();
         assert_eq!(o.len(), 1);
         let o = &o[0];
         assert_eq!(
@@ -195,5 +251,52 @@ mod tests {
             md.contains("| push | 4 | travel_limit 1, triggered 3 | 0.750 ["),
             "{md}"
         );
+    }
+
+    /// Failed loadings count among the experiments of the scene's protocol: two held and
+    /// one recorded as not held reach 2ap two times in three; messages that are not the
+    /// footing's are no footing outcome.
+    #[test]
+    fn recorded_failures_count_against_the_fraction_held() {
+        let dir = tempfile::tempdir().unwrap();
+        let failed = dir.path().join("e").join("failed");
+        std::fs::create_dir_all(&failed).unwrap();
+        let write = |name: &str, text: &str| std::fs::write(failed.join(name), text).unwrap();
+        write(
+            "e000001.txt",
+            "experiment 1 (seed 7): footing load not held: after 10.000 s ...\n",
+        );
+        write(
+            "e000004.txt",
+            "experiment 4 (seed 9): did not settle: after 10 s ...\n",
+        );
+        write("notes.md", "footing punched through");
+        let failures = recorded_failures(dir.path()).unwrap();
+        assert_eq!(failures, ["not_held"]);
+        let s = |name: &str, v: Vec<&str>| Column::from(Series::new(name.into(), v));
+        let f = |name: &str, v: Vec<f64>| Column::from(Series::new(name.into(), v));
+        let df = DataFrame::new(
+            2,
+            vec![
+                s(su::FOOTING_PROTOCOL, vec!["dead_load"; 2]),
+                s(su::FOOTING_OUTCOME, vec!["held"; 2]),
+                f(su::FOOTING_TARGET_LOAD, vec![100.0; 2]),
+                f(su::FOOTING_LOAD, vec![100.0; 2]),
+                f(su::FOOTING_PEAK_LOAD, vec![101.0; 2]),
+                f(su::FOOTING_TRAVEL, vec![0.01; 2]),
+                f(su::FOOTING_PEAK_TRAVEL, vec![0.01; 2]),
+                f(su::KINETIC_ENERGY_RATIO, vec![1e-6; 2]),
+                f(su::UNBALANCED_FORCE_RATIO, vec![1e-3; 2]),
+            ],
+        )
+        .unwrap();
+        let o = footing_outcomes(&df, &failures, "dead_load").unwrap();
+        assert_eq!(o.len(), 1);
+        assert_eq!(o[0].experiments, 3);
+        assert_eq!(
+            o[0].counts,
+            [("held".to_string(), 2), ("not_held".to_string(), 1)]
+        );
+        assert!((o[0].reached.value - 2.0 / 3.0).abs() < 1e-12);
     }
 }

@@ -21,8 +21,8 @@ pub use frames::{
 pub use read::{column_f64, column_str, column_u64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
-    ExperimentFiles, find_parts, read_parquet, read_parts, write_experiment, write_parquet_atomic,
-    write_text_atomic,
+    ExperimentFiles, find_files, find_parts, read_parquet, read_parts, write_experiment,
+    write_parquet_atomic, write_text_atomic,
 };
 
 use thiserror::Error;

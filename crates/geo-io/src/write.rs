@@ -97,6 +97,12 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
 /// name starting with `.`) are skipped: they are the temporary folders and files of parts
 /// still being written, which a reader must never count.
 pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
+    find_files(dir, |p| p.file_name().is_some_and(|n| n == name))
+}
+
+/// Every file under `dir` (recursively) whose path `keep` accepts, sorted by path; hidden
+/// entries are skipped as in [`find_parts`].
+pub fn find_files(dir: &Path, keep: impl Fn(&Path) -> bool) -> Result<Vec<PathBuf>, IoError> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -108,7 +114,7 @@ pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
             }
             if p.is_dir() {
                 stack.push(p);
-            } else if p.file_name().is_some_and(|n| n == name) {
+            } else if keep(&p) {
                 out.push(p);
             }
         }
