@@ -139,7 +139,7 @@ fn failure(e: &SimError) -> String {
 /// One loading on mesogeo's backend of `cfg`, from `bed`.
 fn run_mesogeo(engine: &'static str, l: &Loading, cfg: &SceneConfig, bed: &Checkpoint) -> Curve {
     let start = Instant::now();
-    let restored = restore_bed(cfg, bed.clone(), &mut |_| {}).expect("the bed restores");
+    let restored = restore_bed(cfg, bed.clone(), &mut |_| {}, &mut None).expect("the bed restores");
     let sim0 = restored.deposited.snapshot.meta.sim_time;
     let mut last: Option<LastState> = None;
     let res = load(cfg, restored, start, &mut |_| {}, &mut last);
@@ -298,7 +298,8 @@ fn main() {
     );
     let dem0 = scene(disks, width, "dem", &LOADINGS[0], &[]);
     let t = Instant::now();
-    let bed = deposit_bed(&dem0, dem0.scene.seed, &mut |_| {}).expect("the DEM bed settles");
+    let bed =
+        deposit_bed(&dem0, dem0.scene.seed, &mut |_| {}, &mut None).expect("the DEM bed settles");
     let target = dem0.footing.as_ref().map_or(0.0, |f| f.pressure * f.width);
     println!(
         "bed: DEM pour and settle {:.1} s wall, {} steps, dt = {:.3e} s, top {:.4} m",

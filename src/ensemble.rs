@@ -6,7 +6,8 @@
 //! - `parts/eNNNNNN/`: one complete experiment (the files of `mesogeo run`), written in a
 //!   hidden temporary folder and renamed when complete, so a kill leaves no torn part;
 //! - `failed/eNNNNNN.txt`: why an experiment failed (it is retried on the next run), and with
-//!   `--keep-failed` `failed/eNNNNNN/`: the last state of a failed loading (NOT_SETTLED).
+//!   `--keep-failed` `failed/eNNNNNN/`: the last state of a pour that did not settle or a
+//!   failed loading (NOT_SETTLED).
 //!
 //! With `--from BEDS`, experiment i starts from the bed of `BEDS/parts/eNNNNNN` (pour once,
 //! load many): its seed is that bed's.

@@ -31,7 +31,8 @@ pub struct EnsembleArgs {
     /// same grains, box and backend) instead of pouring: pour once, load many.
     #[arg(long, value_name = "DIR")]
     from: Option<PathBuf>,
-    /// Keep a failed loading's last state in OUT/failed/eNNNNNN/ (marked NOT_SETTLED).
+    /// Keep the last state of a pour that did not settle or a failed loading in
+    /// OUT/failed/eNNNNNN/ (marked NOT_SETTLED).
     #[arg(long)]
     keep_failed: bool,
     /// Print one JSON object with the counts.

@@ -156,12 +156,22 @@ fn simulate(
 ) -> Result<Simulated, SimError> {
     let t0 = std::time::Instant::now();
     let mut bed = match start {
-        Start::Pour => deposit_bed(cfg, seed, observer)?,
-        Start::Bed { checkpoint, .. } => restore_bed(cfg, checkpoint.clone(), observer)?,
+        Start::Pour => deposit_bed(cfg, seed, observer, last)?,
+        Start::Bed { checkpoint, .. } => restore_bed(cfg, checkpoint.clone(), observer, last)?,
     };
     if cfg.footing.is_none() {
         if let Start::Bed { .. } = start {
-            let (snapshot, balance) = geo_sim::settle::settle(bed.backend.as_mut(), cfg, observer)?;
+            let (snapshot, balance) =
+                match geo_sim::settle::settle(bed.backend.as_mut(), cfg, observer) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        *last = Some(LastState {
+                            snapshot: bed.backend.snapshot(),
+                            history: Vec::new(),
+                        });
+                        return Err(e);
+                    }
+                };
             bed.deposited.snapshot = snapshot;
             bed.deposited.balance = balance;
             bed.deposited.wall_time = t0.elapsed().as_secs_f64();
@@ -197,8 +207,8 @@ pub fn run_experiment(
     run_experiment_from(cfg, index, seed, &Start::Pour, observer, &mut None)
 }
 
-/// `run_experiment` from `start`; a Case 2 loading that fails leaves its last state in
-/// `last` (for `--keep-failed`).
+/// `run_experiment` from `start`; a pour that does not settle or a Case 2 loading that
+/// fails leaves its last state in `last` (for `--keep-failed`).
 pub fn run_experiment_from(
     cfg: &SceneConfig,
     index: u64,
@@ -419,7 +429,8 @@ pub fn write_experiment(
     Ok(())
 }
 
-/// Writes the last state of a loading that failed into `dir`, for inspection: its
+/// Writes the last state of a run that failed (a pour that did not settle, or a loading)
+/// into `dir`, for inspection: its
 /// `particles`, `contacts` and `footing` tables and `NOT_SETTLED.txt` with `reason`, never a
 /// summary (no reader takes the folder for a complete experiment).
 pub fn write_last_state(
@@ -438,8 +449,9 @@ pub fn write_last_state(
     geo_io::write_text_atomic(
         &dir.join("NOT_SETTLED.txt"),
         &format!(
-            "NOT SETTLED: the state a failed loading ended in, kept for inspection; not a \
-             packing at rest and not an experiment.\n{reason}\n"
+            "NOT SETTLED: the state a failed run ended in (a pour that did not settle, or a \
+             footing's loading), kept for inspection; not a packing at rest and not an \
+             experiment.\n{reason}\n"
         ),
     )?;
     Ok(())

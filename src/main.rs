@@ -72,8 +72,8 @@ struct RunArgs {
     /// (bed.parquet), instead of pouring: its seed is the run's.
     #[arg(long, value_name = "DIR")]
     from: Option<PathBuf>,
-    /// When the footing's loading fails, keep its last state in OUT/unsettled/ (Parquet,
-    /// and VTK with --vtk), marked NOT_SETTLED.
+    /// When the pour does not settle or the footing's loading fails, keep the last state in
+    /// OUT/unsettled/ (Parquet, and VTK with --vtk), marked NOT_SETTLED.
     #[arg(long)]
     keep_failed: bool,
 }
@@ -291,7 +291,7 @@ fn run(a: RunArgs) -> Result<()> {
                     write_vtk(&dir, &l.snapshot.disks, &l.snapshot.contacts, None)?;
                 }
                 eprintln!(
-                    "mesogeo: the failed loading's last state (not settled) is in {}",
+                    "mesogeo: the failed run's last state (not settled) is in {}",
                     dir.display()
                 );
             }

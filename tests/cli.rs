@@ -824,6 +824,29 @@ fn footing_runs_load_a_saved_bed_and_keep_a_failed_state() {
         assert!(kept.join(format!("{t}.parquet")).exists(), "{t}");
     }
     assert!(!kept.join("summary.parquet").exists() && !fail.join("summary.parquet").exists());
+    // A pour that does not settle keeps its last state the same way.
+    let unpoured = tmp.path().join("unpoured");
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        &unpoured.display().to_string(),
+        "--set",
+        "settle.max_sim_time=0.05",
+        "--set",
+        "settle.check_interval=0.01",
+        "--keep-failed",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("did not settle"),
+        "{err}"
+    );
+    let kept = unpoured.join("unsettled");
+    let note = std::fs::read_to_string(kept.join("NOT_SETTLED.txt")).expect("marked");
+    assert!(note.contains("did not settle"), "{note}");
+    assert!(kept.join("particles.parquet").exists());
+    assert!(!unpoured.join("summary.parquet").exists());
     // An ensemble's --from needs an ensemble of beds.
     let o = mesogeo(&[
         "ensemble",

@@ -333,7 +333,7 @@ fn samples_and_theory_share_the_deposited_surface() {
 fn a_dem_bed_loads_bit_for_bit_as_the_run_that_poured_it() {
     use mesogeo::geo_sim::scene::footing::{deposit_bed, load, restore_bed};
     let cfg = footing_scene("dem", &["footing.protocol=\"push\"", "footing.speed=0.05"]);
-    let bed = deposit_bed(&cfg, 5, &mut no_progress()).expect("bed");
+    let bed = deposit_bed(&cfg, 5, &mut no_progress(), &mut None).expect("bed");
     let tmp = tempfile::tempdir().unwrap();
     let (mut disks, mut springs) = mesogeo::geo_io::bed_frames(&bed.checkpoint).unwrap();
     mesogeo::geo_io::write_parquet_atomic(&mut disks, &tmp.path().join("bed.parquet")).unwrap();
@@ -344,7 +344,7 @@ fn a_dem_bed_loads_bit_for_bit_as_the_run_that_poured_it() {
     assert!(!read.springs.is_empty() || cfg.particles.friction_angle == 0.0);
     let now = std::time::Instant::now();
     let a = load(&cfg, bed, now, &mut no_progress(), &mut None).expect("poured run");
-    let restored = restore_bed(&cfg, read, &mut no_progress()).expect("restored");
+    let restored = restore_bed(&cfg, read, &mut no_progress(), &mut None).expect("restored");
     let b = load(&cfg, restored, now, &mut no_progress(), &mut None).expect("restored run");
     assert_eq!(a.snapshot.disks, b.snapshot.disks);
     assert_eq!(a.snapshot.contacts, b.snapshot.contacts);

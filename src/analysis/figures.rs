@@ -129,6 +129,11 @@ fn k0_figure(
         .filter(|(a, b)| **a >= 0.0 && **b > 0.0)
         .map(|(a, b)| a / b)
         .collect();
+    if k.len() < 2 {
+        // No law to fit to fewer than two ratios (a point of a few experiments whose cell
+        // carried no vertical stress): no figure, rather than no report.
+        return Ok(Vec::new());
+    }
     let model = Model::fit(Family::K0Ratio, &k).map_err(ReportError::Stats)?;
     // The law has a heavy tail (no mean): show up to its 95 % quantile.
     let cut = model.quantile(0.95);

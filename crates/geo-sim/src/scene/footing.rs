@@ -132,17 +132,19 @@ pub fn footing(
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<FootingOutcome, SimError> {
     let start = std::time::Instant::now();
-    let bed = deposit_bed(cfg, seed, observer)?;
+    let bed = deposit_bed(cfg, seed, observer, &mut None)?;
     load(cfg, bed, start, observer, &mut None)
 }
 
-/// Pours and settles one experiment with `seed` and takes its checkpoint.
+/// Pours and settles one experiment with `seed` and takes its checkpoint; a pour that does
+/// not settle leaves its last state in `last`.
 pub fn deposit_bed(
     cfg: &SimConfig,
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
+    last: &mut Option<LastState>,
 ) -> Result<Bed, SimError> {
-    let (mut backend, deposited) = deposit(cfg, seed, observer)?;
+    let (mut backend, deposited) = deposit(cfg, seed, observer, last)?;
     // Always, so that a run from a saved bed and a run that poured its own continue alike
     // (the DEM rebuilds its list here: `Backend::checkpoint`).
     let checkpoint = backend.checkpoint();
@@ -157,11 +159,13 @@ pub fn deposit_bed(
 /// saved, on the scene's backend. A checkpoint without contact state (rapier's) settles
 /// again first: its solver starts without the impulses that held the packing, and the
 /// first step shakes it (kinetic energy ratio 5e-6 to 3e-4 on a 300-disk bed, back to rest
-/// within 200 steps). The DEM's continues exactly as saved.
+/// within 200 steps). The DEM's continues exactly as saved. A bed that does not settle again
+/// leaves its last state in `last`.
 pub fn restore_bed(
     cfg: &SimConfig,
     checkpoint: Checkpoint,
     observer: &mut dyn FnMut(&Progress),
+    last: &mut Option<LastState>,
 ) -> Result<Bed, SimError> {
     let start = std::time::Instant::now();
     let mut backend = backend::restore(cfg, &checkpoint)?;
@@ -171,7 +175,16 @@ pub fn restore_bed(
         let b = Balance::of(&s, cfg);
         (s, b)
     } else {
-        crate::settle::settle(backend.as_mut(), cfg, observer)?
+        match crate::settle::settle(backend.as_mut(), cfg, observer) {
+            Ok(s) => s,
+            Err(e) => {
+                *last = Some(LastState {
+                    snapshot: backend.snapshot(),
+                    history: Vec::new(),
+                });
+                return Err(e);
+            }
+        }
     };
     let checkpoint = if exact {
         checkpoint

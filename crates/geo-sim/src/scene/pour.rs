@@ -6,6 +6,7 @@ use crate::backend::{self, Backend};
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::generate::pour_cloud;
+use crate::scene::footing::LastState;
 use crate::settle::{Balance, Progress, settle};
 
 /// Steps over which a soft deposition is stiffened to the scene's E, and how often the
@@ -30,26 +31,30 @@ pub fn pour(
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
 ) -> Result<PourOutcome, SimError> {
-    deposit(cfg, seed, observer).map(|(_, o)| o)
+    deposit(cfg, seed, observer, &mut None).map(|(_, o)| o)
 }
 
 /// Pours and settles, and hands back the backend for a scene that goes on (the footing).
+/// A pour that does not settle leaves the state it ended in in `last`.
 pub(crate) fn deposit(
     cfg: &SimConfig,
     seed: u64,
     observer: &mut dyn FnMut(&Progress),
+    last: &mut Option<LastState>,
 ) -> Result<(Box<dyn Backend>, PourOutcome), SimError> {
     let start = std::time::Instant::now();
     let cloud = pour_cloud(cfg, seed)?;
     let mut b = backend::build(cfg, &cloud, seed)?;
-    let soft = cfg.pour.deposition_stiffness;
-    if soft < 1.0 {
-        // Pour soft to rest, then stiffen; it settles again at full E below.
-        b.set_stiffness_scale(soft);
-        settle(b.as_mut(), cfg, observer)?;
-        stiffen(b.as_mut(), soft, STIFFEN_STEPS, RESCALE);
-    }
-    let (snapshot, balance) = settle(b.as_mut(), cfg, observer)?;
+    let (snapshot, balance) = match settle_pour(b.as_mut(), cfg, observer) {
+        Ok(s) => s,
+        Err(e) => {
+            *last = Some(LastState {
+                snapshot: b.snapshot(),
+                history: Vec::new(),
+            });
+            return Err(e);
+        }
+    };
     let outcome = PourOutcome {
         snapshot,
         balance,
@@ -57,6 +62,22 @@ pub(crate) fn deposit(
         settings: b.settings(),
     };
     Ok((b, outcome))
+}
+
+/// Settles a fresh pour: directly, or (a soft deposition) soft to rest, stiffened, and at
+/// rest again at full E.
+fn settle_pour(
+    b: &mut dyn Backend,
+    cfg: &SimConfig,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<(Snapshot, Balance), SimError> {
+    let soft = cfg.pour.deposition_stiffness;
+    if soft < 1.0 {
+        b.set_stiffness_scale(soft);
+        settle(b, cfg, observer)?;
+        stiffen(b, soft, STIFFEN_STEPS, RESCALE);
+    }
+    settle(b, cfg, observer)
 }
 
 /// Raises the stiffness scale geometrically from `from` to 1 over `steps` steps, a little
