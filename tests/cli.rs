@@ -217,6 +217,14 @@ fn shipped_example_scene_is_valid() {
     assert_eq!((ft.width, ft.pressure), (0.045, 44_400.0));
     assert_eq!(case2.particles.friction_angle, 0.0);
     assert_eq!(case2.control_points.len(), 3);
+    // The held-load scene: A on both sides of the footing, mirror images, B beyond A.
+    let held = shipped("case2_held.toml");
+    let pts = mesogeo::points::resolve_control_points(&held).expect("points resolve");
+    let x = |name: &str| pts.iter().find(|p| p.name == name).expect(name).x;
+    assert_eq!(x("O"), 0.0);
+    assert!((x("A_left") + x("A_right")).abs() < 1e-12 && x("A_right") > 0.0);
+    assert!(x("B") > x("A_right"));
+    assert!(pts.len() > 4, "the field rows");
 }
 
 /// The footing scene writes its load history, the per-point comparison with theory and the
