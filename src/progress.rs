@@ -14,6 +14,8 @@ use mesogeo::geo_sim::config::Settle;
 /// zero, gives the time left; the simulated-time cap bounds it.
 struct Eta {
     history: VecDeque<(f64, f64)>,
+    /// (wall s, simulated s) at the last checks: a push's wall time per simulated second.
+    clock: VecDeque<(f64, f64)>,
 }
 
 impl Eta {
@@ -22,10 +24,14 @@ impl Eta {
     fn new() -> Self {
         Self {
             history: VecDeque::with_capacity(Self::WINDOW),
+            clock: VecDeque::with_capacity(Self::WINDOW),
         }
     }
 
     fn update(&mut self, p: &Progress, limits: &Settle) -> Option<f64> {
+        if let Some(push) = p.footing.and_then(|f| f.push) {
+            return self.push_left(p, push, limits);
+        }
         let worst = (p.unbalanced_force_ratio / limits.unbalanced_force_ratio)
             .max(p.kinetic_energy_ratio / limits.kinetic_energy_ratio)
             .max(p.net_force_ratio / limits.net_force_ratio);
@@ -62,6 +68,29 @@ impl Eta {
             f64::INFINITY
         };
         let left = est.min(cap_left);
+        left.is_finite().then_some(left)
+    }
+
+    /// A push ends at its travel limit (or its trigger, earlier, which cannot be foreseen):
+    /// the simulated time to the limit at the push speed, at the wall time per simulated
+    /// second of the last checks (the pour before it runs at another pace), bounded by the
+    /// simulated-time cap.
+    fn push_left(
+        &mut self,
+        p: &Progress,
+        push: mesogeo::geo_sim::settle::PushProgress,
+        limits: &Settle,
+    ) -> Option<f64> {
+        if self.clock.len() == Self::WINDOW {
+            self.clock.pop_front();
+        }
+        self.clock.push_back((p.wall_time, p.sim_time));
+        let (&(w0, s0), &(w1, s1)) = (self.clock.front()?, self.clock.back()?);
+        if s1 <= s0 || push.speed <= 0.0 {
+            return None;
+        }
+        let sim_left = (push.travel_left / push.speed).min((limits.max_sim_time - s1).max(0.0));
+        let left = sim_left * (w1 - w0) / (s1 - s0);
         left.is_finite().then_some(left)
     }
 }
@@ -125,5 +154,45 @@ impl Reporter {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mesogeo::geo_sim::settle::{FootingProgress, PushProgress};
+
+    fn push_at(wall: f64, sim: f64, travel_left: f64) -> Progress {
+        Progress {
+            steps: 0,
+            sim_time: sim,
+            max_sim_time: 10.0,
+            // A push is far from rest: the criterion must not drive its estimate.
+            unbalanced_force_ratio: 0.5,
+            kinetic_energy_ratio: 1e-2,
+            net_force_ratio: 0.5,
+            wall_time: wall,
+            footing: Some(FootingProgress {
+                load_ratio: 0.2,
+                settlement: 0.0,
+                push: Some(PushProgress {
+                    travel_left,
+                    speed: 0.1,
+                }),
+            }),
+        }
+    }
+
+    /// A push with 10 mm to go at 0.1 m/s has 0.1 s simulated left; at 20 s of wall per
+    /// simulated second (the last checks', not the pour's) that is 2 s.
+    #[test]
+    fn a_push_has_its_travel_left_at_the_recent_pace() {
+        let limits = Settle::default();
+        let mut eta = Eta::new();
+        // The pour took 30 s of wall before the push began.
+        assert_eq!(eta.update(&push_at(30.0, 0.0, 0.012), &limits), None);
+        eta.update(&push_at(30.2, 0.01, 0.011), &limits);
+        let left = eta.update(&push_at(30.4, 0.02, 0.010), &limits).unwrap();
+        assert!((left - 2.0).abs() < 1e-9, "{left}");
     }
 }

@@ -36,6 +36,19 @@ pub struct FootingProgress {
     pub load_ratio: f64,
     /// Settlement below the first contact, m.
     pub settlement: f64,
+    /// A push's distance to its end and its speed: what its time left depends on (the rest
+    /// criterion does not end a push).
+    pub push: Option<PushProgress>,
+}
+
+/// How far a push has to go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushProgress {
+    /// Travel left to `footing.max_settlement` (with the approach still to come before the
+    /// first contact), m.
+    pub travel_left: f64,
+    /// Push speed, m/s.
+    pub speed: f64,
 }
 
 /// The state of the criterion at one check.

@@ -25,7 +25,7 @@ use crate::config::{FootingConfig, Protocol, SimConfig, Trigger};
 use crate::error::SimError;
 use crate::scene::pour::{PourOutcome, deposit};
 use crate::scene::servo::Servo;
-use crate::settle::{Balance, FootingProgress, Progress, Watch, watched_snapshot};
+use crate::settle::{Balance, FootingProgress, Progress, PushProgress, Watch, watched_snapshot};
 
 /// Height of the footing's rectangle, in mean diameters: tall enough that the disks it
 /// pushes aside meet its sides, not its top.
@@ -412,6 +412,18 @@ pub fn load(
             footing: Some(FootingProgress {
                 load_ratio: mean / target,
                 settlement,
+                push: push.then(|| PushProgress {
+                    // Before the first contact (travel 0, settlement below zero) the
+                    // footing still has its gap to close.
+                    travel_left: (ft.max_settlement()
+                        - if travel > 0.0 {
+                            travel
+                        } else {
+                            settlement.min(0.0)
+                        })
+                    .max(0.0),
+                    speed: ft.speed,
+                }),
             }),
         });
         if let Some(end) = end {
