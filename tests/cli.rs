@@ -477,6 +477,12 @@ fn statistics_verbs_refuse_bad_input_in_one_line() {
             vec!["reliability", "--particles", "0", "--exceed", "0.1"],
             "particles",
         ),
+        // A negative number after a flag is refused as that flag's value, the flag named.
+        (
+            vec!["reliability", "--particles", "-3", "--exceed", "0.1"],
+            "'--particles <PARTICLES>'",
+        ),
+        (vec!["analyze", "x", "--bootstrap", "-1"], "'--bootstrap"),
         (
             vec![
                 "theory", "--gamma", "-1", "--k0", "0.5", "--x", "0", "--depth", "0.1",
