@@ -8,7 +8,8 @@ use geo_core::{Footing, LoadRecord, Snapshot};
 use geo_io::Summary;
 use geo_sim::config::Protocol;
 use geo_sim::scene::footing::{
-    FootingEnd, FootingOutcome, LastState, deposit_bed, load as load_footing, restore_bed,
+    FootingEnd, FootingOutcome, LastState, deposit_bed, keeping_last, load as load_footing,
+    restore_bed,
 };
 use geo_sim::scene::pour::PourOutcome;
 use geo_sim::{Progress, SimError};
@@ -161,17 +162,8 @@ fn simulate(
     };
     if cfg.footing.is_none() {
         if let Start::Bed { .. } = start {
-            let (snapshot, balance) =
-                match geo_sim::settle::settle(bed.backend.as_mut(), cfg, observer) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        *last = Some(LastState {
-                            snapshot: bed.backend.snapshot(),
-                            history: Vec::new(),
-                        });
-                        return Err(e);
-                    }
-                };
+            let settled = geo_sim::settle::settle(bed.backend.as_mut(), cfg, observer);
+            let (snapshot, balance) = keeping_last(settled, bed.backend.as_ref(), last)?;
             bed.deposited.snapshot = snapshot;
             bed.deposited.balance = balance;
             bed.deposited.wall_time = t0.elapsed().as_secs_f64();

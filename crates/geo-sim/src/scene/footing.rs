@@ -118,11 +118,34 @@ pub struct FootingOutcome {
     pub settings: crate::backend::Settings,
 }
 
-/// The state a failed loading ended in, for inspection: not a packing at rest.
+/// The state a failed run (a pour that did not settle, or a loading) ended in, for
+/// inspection: not a packing at rest.
 #[derive(Debug, Clone)]
 pub struct LastState {
     pub snapshot: Snapshot,
     pub history: Vec<LoadRecord>,
+}
+
+impl LastState {
+    /// The state `b` is in, with the loading's `history` so far (empty before a footing).
+    pub fn of(b: &dyn Backend, history: &[LoadRecord]) -> Self {
+        Self {
+            snapshot: b.snapshot(),
+            history: history.to_vec(),
+        }
+    }
+}
+
+/// `result` as it is; an error leaves the state `b` ended in (no loading history) in `last`.
+pub fn keeping_last<T>(
+    result: Result<T, SimError>,
+    b: &dyn Backend,
+    last: &mut Option<LastState>,
+) -> Result<T, SimError> {
+    if result.is_err() {
+        *last = Some(LastState::of(b, &[]));
+    }
+    result
 }
 
 /// Pours, settles and loads one experiment with `seed`.
@@ -175,16 +198,8 @@ pub fn restore_bed(
         let b = Balance::of(&s, cfg);
         (s, b)
     } else {
-        match crate::settle::settle(backend.as_mut(), cfg, observer) {
-            Ok(s) => s,
-            Err(e) => {
-                *last = Some(LastState {
-                    snapshot: backend.snapshot(),
-                    history: Vec::new(),
-                });
-                return Err(e);
-            }
-        }
+        let settled = crate::settle::settle(backend.as_mut(), cfg, observer);
+        keeping_last(settled, backend.as_ref(), last)?
     };
     let checkpoint = if exact {
         checkpoint
@@ -298,12 +313,6 @@ pub fn load(
     b.set_footing_velocity(v);
     let lost = || SimError::Footing("the backend lost the footing".into());
     let mut k = 0u64;
-    let keep = |b: &dyn Backend, history: &[LoadRecord], last: &mut Option<LastState>| {
-        *last = Some(LastState {
-            snapshot: b.snapshot(),
-            history: history.to_vec(),
-        });
-    };
     let (end, snap, balance, settlement, travel) = loop {
         // Up to the next check, the drive after every step (in one parallel region on the
         // DEM); a punch-through, the floor, the trigger or the travel limit stops it.
@@ -382,7 +391,7 @@ pub fn load(
         let (r, settlement, travel) = reading.ok_or_else(lost)?;
         let end = match stop {
             Some(Stop::Failed(e)) => {
-                keep(b.as_ref(), &history, last);
+                *last = Some(LastState::of(b.as_ref(), &history));
                 return Err(e);
             }
             Some(Stop::Ended(end)) => Some(end),
@@ -396,7 +405,7 @@ pub fn load(
         let snap = match watched_snapshot(b.as_ref(), &watch) {
             Ok(s) => s,
             Err(e) => {
-                keep(b.as_ref(), &history, last);
+                *last = Some(LastState::of(b.as_ref(), &history));
                 return Err(e);
             }
         };
@@ -449,7 +458,7 @@ pub fn load(
         if k >= max_steps {
             let failing =
                 failing_criteria(cfg, ft, (worst, load_err), (speed, footing_ke), &bal, held);
-            keep(b.as_ref(), &history, last);
+            *last = Some(LastState::of(b.as_ref(), &history));
             return Err(SimError::FootingNotHeld {
                 sim_time: b.sim_time() - t0,
                 failing,

@@ -6,7 +6,7 @@ use crate::backend::{self, Backend};
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::generate::pour_cloud;
-use crate::scene::footing::LastState;
+use crate::scene::footing::{LastState, keeping_last};
 use crate::settle::{Balance, Progress, settle};
 
 /// Steps over which a soft deposition is stiffened to the scene's E, and how often the
@@ -45,16 +45,8 @@ pub(crate) fn deposit(
     let start = std::time::Instant::now();
     let cloud = pour_cloud(cfg, seed)?;
     let mut b = backend::build(cfg, &cloud, seed)?;
-    let (snapshot, balance) = match settle_pour(b.as_mut(), cfg, observer) {
-        Ok(s) => s,
-        Err(e) => {
-            *last = Some(LastState {
-                snapshot: b.snapshot(),
-                history: Vec::new(),
-            });
-            return Err(e);
-        }
-    };
+    let settled = settle_pour(b.as_mut(), cfg, observer);
+    let (snapshot, balance) = keeping_last(settled, b.as_ref(), last)?;
     let outcome = PourOutcome {
         snapshot,
         balance,
