@@ -31,7 +31,6 @@ use std::time::Instant;
 use mesogeo::SceneConfig;
 use mesogeo::geo_core::Checkpoint;
 use mesogeo::geo_plot::{Figure, Layer, write_figure};
-use mesogeo::geo_sim::SimError;
 use mesogeo::geo_sim::scene::footing::{LastState, deposit_bed, load, restore_bed};
 use mesogeo::geo_sim::settle::Balance;
 
@@ -126,16 +125,6 @@ fn scene(disks: usize, width: f64, kind: &str, l: &Loading, extra: &[&str]) -> S
     SceneConfig::load(Path::new(SCENE), &sets).expect("the reduced Case 2 scene is valid")
 }
 
-/// The outcome's name for a loading that ended in an error.
-fn failure(e: &SimError) -> String {
-    match e {
-        SimError::FootingPunched { .. } => "punched_through".into(),
-        SimError::FootingOnFloor { .. } => "floor".into(),
-        SimError::FootingNotHeld { .. } => "not_held".into(),
-        other => format!("error: {other}"),
-    }
-}
-
 /// One loading on mesogeo's backend of `cfg`, from `bed`.
 fn run_mesogeo(engine: &'static str, l: &Loading, cfg: &SceneConfig, bed: &Checkpoint) -> Curve {
     let start = Instant::now();
@@ -148,7 +137,12 @@ fn run_mesogeo(engine: &'static str, l: &Loading, cfg: &SceneConfig, bed: &Check
         Ok(o) => (o.end.name().to_string(), o.history, o.snapshot),
         Err(e) => {
             let l = last.expect("a failed loading leaves its last state");
-            (failure(&e), l.history, l.snapshot)
+            (
+                e.footing_failure()
+                    .map_or_else(|| format!("error: {e}"), str::to_string),
+                l.history,
+                l.snapshot,
+            )
         }
     };
     let touched: Vec<_> = history.iter().filter(|r| r.settlement >= 0.0).collect();

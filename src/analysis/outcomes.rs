@@ -61,22 +61,11 @@ pub fn recorded_failures(dir: &Path) -> Result<Vec<String>, ReportError> {
             path: f.display().to_string(),
             source,
         })?;
-        if let Some(name) = failure_outcome(&text) {
+        if let Some(name) = geo_sim::error::footing_failure_in(&text) {
             out.push(name.to_string());
         }
     }
     Ok(out)
-}
-
-/// The outcome a footing failure's message names (`SimError`'s texts).
-fn failure_outcome(message: &str) -> Option<&'static str> {
-    [
-        ("footing punched through", "punched_through"),
-        ("footing reached the floor", "floor"),
-        ("footing load not held", "not_held"),
-    ]
-    .into_iter()
-    .find_map(|(text, name)| message.contains(text).then_some(name))
 }
 
 /// The outcomes of `summary` (the concatenated `summary.parquet` of an ensemble) and of the

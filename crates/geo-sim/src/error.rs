@@ -79,3 +79,65 @@ pub enum SimError {
     #[error("checkpoint: {0}")]
     Checkpoint(String),
 }
+
+/// The footing's failures: how each message begins and the outcome name an ensemble's
+/// analysis counts it under (beside `FootingEnd`'s names of the loadings that ended).
+const FOOTING_FAILURES: [(&str, &str); 3] = [
+    ("footing punched through", "punched_through"),
+    ("footing reached the floor", "floor"),
+    ("footing load not held", "not_held"),
+];
+
+impl SimError {
+    /// The outcome name of a footing failure; `None` for any other error.
+    pub fn footing_failure(&self) -> Option<&'static str> {
+        match self {
+            SimError::FootingPunched { .. } => Some(FOOTING_FAILURES[0].1),
+            SimError::FootingOnFloor { .. } => Some(FOOTING_FAILURES[1].1),
+            SimError::FootingNotHeld { .. } => Some(FOOTING_FAILURES[2].1),
+            _ => None,
+        }
+    }
+}
+
+/// The outcome name of the footing failure a recorded message states (`failed/eNNNNNN.txt`
+/// holds the error's text, prefixed with the experiment); `None` for any other message.
+pub fn footing_failure_in(message: &str) -> Option<&'static str> {
+    FOOTING_FAILURES
+        .iter()
+        .find_map(|&(text, name)| message.contains(text).then_some(name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each footing failure's text names the outcome its variant does.
+    #[test]
+    fn a_recorded_footing_failure_reads_back_as_its_outcome() {
+        for e in [
+            SimError::FootingPunched {
+                settlement: 0.05,
+                limit: 0.045,
+                load: 0.2,
+                target: 1.0,
+            },
+            SimError::FootingOnFloor {
+                bottom: 0.01,
+                load: 0.2,
+                target: 1.0,
+            },
+            SimError::FootingNotHeld {
+                sim_time: 10.0,
+                failing: "x".into(),
+                load: 0.2,
+                target: 1.0,
+            },
+        ] {
+            let text = format!("experiment 3 (seed 9): {e}");
+            assert_eq!(footing_failure_in(&text), e.footing_failure(), "{text}");
+            assert!(e.footing_failure().is_some());
+        }
+        assert_eq!(footing_failure_in("did not settle: after 10 s"), None);
+    }
+}
