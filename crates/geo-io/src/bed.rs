@@ -5,11 +5,11 @@
 use std::path::Path;
 
 use geo_core::schema::{bed, bed_springs};
-use geo_core::{Checkpoint, Disk, Spring, WallSpring};
+use geo_core::{Checkpoint, Spring, WallSpring};
 use polars::prelude::*;
 
 use crate::IoError;
-use crate::frames::{col, frame};
+use crate::frames::{col, disk_columns, frame};
 use crate::read::{column_f64, column_str, column_u64, disks_of};
 use crate::write::read_parquet;
 
@@ -44,19 +44,9 @@ fn wall_value(w: &WallSpring, k: usize) -> f64 {
 /// there, and its `backend` column tells the reader to ignore them.
 pub fn bed_frames(c: &Checkpoint) -> Result<(DataFrame, DataFrame), IoError> {
     let n = c.disks.len();
-    let d = &c.disks;
-    let f = |g: fn(&Disk) -> f64| d.iter().map(g).collect::<Vec<f64>>();
-    let mut cols = vec![
-        col(bed::SLOT, (0..n as u32).collect::<Vec<u32>>()),
-        col(bed::ID, d.iter().map(|d| d.id).collect::<Vec<u32>>()),
-        col(bed::X, f(|d| d.x)),
-        col(bed::Z, f(|d| d.z)),
-        col(bed::RADIUS, f(|d| d.radius)),
-        col(bed::MASS, f(|d| d.mass)),
-        col(bed::VX, f(|d| d.vx)),
-        col(bed::VZ, f(|d| d.vz)),
-        col(bed::OMEGA, f(|d| d.omega)),
-    ];
+    let mut cols = vec![col(bed::SLOT, (0..n as u32).collect::<Vec<u32>>())];
+    // Named as particles.parquet's: `frame` refuses any drift from bed.parquet's schema.
+    cols.extend(disk_columns(&c.disks));
     for (b, names) in WALLS.iter().enumerate() {
         for (k, name) in names.iter().enumerate() {
             let v: Vec<f64> = (0..n)

@@ -50,25 +50,28 @@ where
     Column::from(Series::new(name.into(), v))
 }
 
+/// The disk columns `particles.parquet` and `bed.parquet` share (id, x, z, radius, mass,
+/// vx, vz, omega), in row order: what `read::disks_of` reads back from either.
+pub(crate) fn disk_columns(d: &[geo_core::Disk]) -> Vec<Column> {
+    let f = |g: fn(&geo_core::Disk) -> f64| d.iter().map(g).collect::<Vec<f64>>();
+    vec![
+        col(particles::ID, d.iter().map(|d| d.id).collect::<Vec<u32>>()),
+        col(particles::X, f(|d| d.x)),
+        col(particles::Z, f(|d| d.z)),
+        col(particles::RADIUS, f(|d| d.radius)),
+        col(particles::MASS, f(|d| d.mass)),
+        col(particles::VX, f(|d| d.vx)),
+        col(particles::VZ, f(|d| d.vz)),
+        col(particles::OMEGA, f(|d| d.omega)),
+    ]
+}
+
 /// `particles.parquet`: experiment, id, x, z, radius, mass, vx, vz, omega (SI).
 pub fn particles_frame(experiment: u64, s: &Snapshot) -> Result<DataFrame, IoError> {
     let d = &s.disks;
-    let f = |g: fn(&geo_core::Disk) -> f64| d.iter().map(g).collect::<Vec<f64>>();
-    frame(
-        &particles::TABLE,
-        d.len(),
-        vec![
-            col(particles::EXPERIMENT, vec![experiment; d.len()]),
-            col(particles::ID, d.iter().map(|d| d.id).collect::<Vec<u32>>()),
-            col(particles::X, f(|d| d.x)),
-            col(particles::Z, f(|d| d.z)),
-            col(particles::RADIUS, f(|d| d.radius)),
-            col(particles::MASS, f(|d| d.mass)),
-            col(particles::VX, f(|d| d.vx)),
-            col(particles::VZ, f(|d| d.vz)),
-            col(particles::OMEGA, f(|d| d.omega)),
-        ],
-    )
+    let mut cols = vec![col(particles::EXPERIMENT, vec![experiment; d.len()])];
+    cols.extend(disk_columns(d));
+    frame(&particles::TABLE, d.len(), cols)
 }
 
 /// `contacts.parquet`: experiment, i, j (j < 0: -1 floor, -2 left wall, -3 right wall,
