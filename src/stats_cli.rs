@@ -222,6 +222,10 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
     let out = a.report.clone().unwrap_or_else(|| a.dir.join("report"));
     let r = mesogeo::analysis::analyze::analyze(&a.dir, &out, a.bootstrap)?;
     let (rows, figures) = (&r.rows, &r.figures);
+    let inv = &r.inventory;
+    if inv.failed > 0 || inv.missing() > 0 || inv.census.skipped() > 0 {
+        eprint!("mesogeo: {}: {}", a.dir.display(), inv.markdown());
+    }
     if a.json {
         let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
         let list: Vec<_> = rows
@@ -246,6 +250,12 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
             "{}",
             json!({
                 "experiments": r.experiments,
+                "asked": r.inventory.asked,
+                "complete": r.inventory.census.complete,
+                "failed": r.inventory.failed,
+                "missing": r.inventory.missing(),
+                "skipped_temporary": r.inventory.census.temporary,
+                "skipped_incomplete": r.inventory.census.incomplete,
                 "unreached": r.unreached,
                 "report": out.display().to_string(),
                 "rows": list,

@@ -184,7 +184,10 @@ fn in_flight_experiments_are_bounded_by_the_workers() {
                 let n = std::fs::read_dir(dir.join("parts"))
                     .map(|d| {
                         d.filter_map(|e| e.ok())
-                            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+                            .filter(|e| {
+                                let n = e.file_name().to_string_lossy().into_owned();
+                                n.starts_with('.') && n.ends_with(".tmp")
+                            })
                             .count()
                     })
                     .unwrap_or(0);
@@ -218,8 +221,41 @@ fn readers_skip_the_hidden_folders_of_parts_in_flight() {
     for f in ["samples.parquet", "summary.parquet", "scene.toml"] {
         std::fs::copy(a.join("parts/e000000").join(f), hidden.join(f)).unwrap();
     }
+    // A part under a final name without its summary (cut short by hand), and a failure.
+    let cut = a.join("parts").join("e000005");
+    std::fs::create_dir_all(&cut).unwrap();
+    std::fs::copy(
+        a.join("parts/e000000/samples.parquet"),
+        cut.join("samples.parquet"),
+    )
+    .unwrap();
+    std::fs::create_dir_all(a.join("failed")).unwrap();
+    std::fs::write(
+        a.join("failed/e000001.txt"),
+        "experiment 1: did not settle\n",
+    )
+    .unwrap();
     let found = mesogeo::geo_io::find_parts(&a, "summary.parquet").unwrap();
     assert_eq!(found.len(), 2, "{found:?}");
-    let v = common::json_of(&["analyze", a.to_str().unwrap(), "--json"]);
+    let samples = mesogeo::geo_io::find_parts(&a, "samples.parquet").unwrap();
+    assert_eq!(samples.len(), 2, "{samples:?}");
+    let o = common::mesogeo(&["analyze", a.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["experiments"], 2, "{v}");
+    assert_eq!(v["asked"], 2, "{v}");
+    assert_eq!(v["complete"], 2, "{v}");
+    assert_eq!(v["failed"], 1, "{v}");
+    assert_eq!(v["skipped_temporary"], 1, "{v}");
+    assert_eq!(v["skipped_incomplete"], 1, "{v}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("1 temporary folders") && err.contains("1 failed"),
+        "{err}"
+    );
+    let report = std::fs::read_to_string(a.join("report/report.md")).unwrap();
+    assert!(
+        report.contains("Asked for 2 experiments: 2 complete, 1 failed"),
+        "{report}"
+    );
 }

@@ -8,12 +8,14 @@ use geo_stats::compare::{CompareParams, FootingParams, Row, comparison_frame, co
 use geo_stats::fit::FitOptions;
 
 use super::AnalysisError;
-use super::{correlation, figures, outcomes, report, samples, state};
+use super::{correlation, figures, inventory, outcomes, report, samples, state};
 
 /// What an analysis produced.
 #[derive(Debug, Clone)]
 pub struct Analysis {
     pub experiments: usize,
+    /// What the folder holds: asked for, complete, failed, skipped.
+    pub inventory: inventory::Inventory,
     /// Case 2: experiments left out because their load never reached 2 a p.
     pub unreached: usize,
     pub rows: Vec<Row>,
@@ -24,7 +26,10 @@ pub struct Analysis {
 
 /// The scene of the ensemble below `dir`: every part must hold the same one, seeds aside.
 fn one_scene(dir: &Path) -> Result<SceneConfig, AnalysisError> {
-    let scenes = geo_io::find_parts(dir, "scene.toml")?;
+    let mut scenes = geo_io::find_parts(dir, "scene.toml")?;
+    if dir.join("parts").is_dir() && dir.join("scene.toml").is_file() {
+        scenes.insert(0, dir.join("scene.toml"));
+    }
     let Some(first) = scenes.first() else {
         return Err(AnalysisError::Table(format!(
             "{}: no scene.toml below this folder (is it a mesogeo output?)",
@@ -52,6 +57,7 @@ fn one_scene(dir: &Path) -> Result<SceneConfig, AnalysisError> {
 /// parametric-bootstrap replicates for the fits' p-values.
 pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, AnalysisError> {
     let cfg = one_scene(dir)?;
+    let inventory = inventory::inventory(dir)?;
     let samples_df = geo_io::read_parts(dir, "samples.parquet")?;
     let summary = geo_io::read_parts(dir, "summary.parquet")?;
     let (failures, protocol) = match &cfg.footing {
@@ -67,13 +73,15 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     if summary.height() == 0 {
         // No footing reached its load: the outcomes are the whole answer.
         let md = format!(
-            "# Ensemble report\n\n{unreached} experiments, none of whose footings reached \
+            "# Ensemble report\n\n{}\n{unreached} experiments, none of whose footings reached \
              2ap: no stresses to compare with theory.\n{}",
+            inventory.markdown(),
             outcomes::markdown(&footing_outcomes)
         );
         geo_io::write_text_atomic(&out.join("report.md"), &md)?;
         return Ok(Analysis {
             experiments: 0,
+            inventory,
             unreached,
             rows: Vec::new(),
             out: out.to_path_buf(),
@@ -135,7 +143,7 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
         figs.extend(figures::correlation_figure(c, out)?);
     }
     let twice = report::exceed_twice(&samples_df, key)?;
-    let mut md = report::markdown(summary.height(), &rows, &twice, &stats, &corr, &figs);
+    let mut md = report::markdown(&inventory, &rows, &twice, &stats, &corr, &figs);
     if cfg.footing.is_some() {
         md.push_str(&state::markdown(&state::point_states(
             &samples_df,
@@ -163,6 +171,7 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
     Ok(Analysis {
         experiments: summary.height(),
+        inventory,
         unreached,
         rows,
         out: out.to_path_buf(),

@@ -2,12 +2,13 @@
 //! with theory (`analyze`), its tables and report (`report`), figures (`figures`), the row
 //! correlation (`correlation`), the samples grouped by point or row (`samples`), how Case 2's
 //! footings ended (`outcomes`), the stress state at each point under a footing (`state`),
-//! several ensembles side by side (`compare`).
+//! several ensembles side by side (`compare`), what a folder holds (`inventory`).
 
 pub mod analyze;
 pub mod compare;
 pub mod correlation;
 pub mod figures;
+pub mod inventory;
 pub mod outcomes;
 pub mod report;
 pub mod samples;

@@ -49,12 +49,7 @@ fn mean_of(v: &[f64]) -> Estimate {
 /// `not_held`. A failure before the footing (a pour that did not settle) is no footing
 /// outcome and is left out; so is a failure whose message is not the footing's.
 pub fn recorded_failures(dir: &Path) -> Result<Vec<String>, ReportError> {
-    let files = geo_io::find_files(dir, |p| {
-        p.parent()
-            .and_then(Path::file_name)
-            .is_some_and(|n| n == "failed")
-            && p.extension().is_some_and(|e| e == "txt")
-    })?;
+    let files = super::inventory::failure_files(dir)?;
     let mut out = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f).map_err(|source| geo_io::IoError::File {

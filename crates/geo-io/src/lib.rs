@@ -9,6 +9,7 @@
 
 mod bed;
 mod frames;
+mod parts;
 mod read;
 mod vtk;
 mod write;
@@ -18,11 +19,11 @@ pub use frames::{
     Summary, contacts_frame, footing_frame, frame, particles_frame, profile_frame, samples_frame,
     stress_frame, summary_frame,
 };
+pub use parts::{Census, census, find_files, find_parts, read_parts};
 pub use read::{column_f64, column_str, column_u64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
-    ExperimentFiles, find_files, find_parts, read_parquet, read_parts, write_experiment,
-    write_parquet_atomic, write_text_atomic,
+    ExperimentFiles, read_parquet, write_experiment, write_parquet_atomic, write_text_atomic,
 };
 
 use thiserror::Error;

@@ -7,7 +7,7 @@ use polars::prelude::*;
 
 use crate::IoError;
 
-fn file_err(path: &Path) -> impl FnOnce(std::io::Error) -> IoError + '_ {
+pub(crate) fn file_err(path: &Path) -> impl FnOnce(std::io::Error) -> IoError + '_ {
     move |source| IoError::File {
         path: path.display().to_string(),
         source,
@@ -91,63 +91,6 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
             path: path.display().to_string(),
             message: e.to_string(),
         })
-}
-
-/// Every file named `name` under `dir` (recursively), sorted by path. Hidden entries (a
-/// name starting with `.`) are skipped: they are the temporary folders and files of parts
-/// still being written, which a reader must never count.
-pub fn find_parts(dir: &Path, name: &str) -> Result<Vec<PathBuf>, IoError> {
-    find_files(dir, |p| p.file_name().is_some_and(|n| n == name))
-}
-
-/// Every file under `dir` (recursively) whose path `keep` accepts, sorted by path; hidden
-/// entries are skipped as in [`find_parts`].
-pub fn find_files(dir: &Path, keep: impl Fn(&Path) -> bool) -> Result<Vec<PathBuf>, IoError> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).map_err(file_err(&d))? {
-            let e = e.map_err(file_err(&d))?;
-            let p = e.path();
-            if e.file_name().to_string_lossy().starts_with('.') {
-                continue;
-            }
-            if p.is_dir() {
-                stack.push(p);
-            } else if keep(&p) {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    Ok(out)
-}
-
-/// Reads and concatenates every `name` Parquet file under `dir`; a corrupt part is an error
-/// that names it.
-pub fn read_parts(dir: &Path, name: &str) -> Result<DataFrame, IoError> {
-    let parts = find_parts(dir, name)?;
-    let mut acc: Option<DataFrame> = None;
-    for p in &parts {
-        let df = read_parquet(p)?;
-        acc = Some(match acc {
-            None => df,
-            Some(mut a) => {
-                a.vstack_mut(&df).map_err(|e| IoError::Parquet {
-                    path: p.display().to_string(),
-                    message: format!("does not match the other parts: {e}"),
-                })?;
-                a
-            }
-        });
-    }
-    acc.ok_or_else(|| IoError::File {
-        path: dir.display().to_string(),
-        source: std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            format!("no {name} below this folder"),
-        ),
-    })
 }
 
 /// Writes `text` to `path` through a temporary name and a rename.

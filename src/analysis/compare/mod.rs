@@ -47,6 +47,8 @@ pub struct Ensemble {
     pub samples: DataFrame,
     pub summary: DataFrame,
     pub profile: Option<DataFrame>,
+    /// What the folder holds: asked for, complete, failed, skipped.
+    pub inventory: super::inventory::Inventory,
 }
 
 fn strings(df: &DataFrame, name: &str, what: &str) -> Result<Vec<String>, AnalysisError> {
@@ -102,6 +104,7 @@ impl Ensemble {
             samples,
             summary,
             profile,
+            inventory: super::inventory::inventory(dir)?,
         })
     }
 }
@@ -140,6 +143,8 @@ pub struct TestRow {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
     pub labels: Vec<String>,
+    /// Per label: its folder and what the folder holds.
+    pub folders: Vec<(PathBuf, super::inventory::Inventory)>,
     pub reference: String,
     pub stats: Vec<StatRow>,
     pub tests: Vec<TestRow>,
@@ -443,6 +448,10 @@ pub fn compare(
     }
     Ok(Comparison {
         reference: labels[reference].clone(),
+        folders: ensembles
+            .iter()
+            .map(|e| (e.dir.clone(), e.inventory))
+            .collect(),
         labels,
         stats,
         tests,

@@ -120,6 +120,10 @@ pub fn markdown(c: &Comparison) -> String {
          reference's. G: experiments, n: samples, n_eff: effective sample size.\n",
         c.reference
     );
+    for (l, (dir, inv)) in c.labels.iter().zip(&c.folders) {
+        let _ = write!(s, "- **{l}** (`{}`): {}", dir.display(), inv.markdown());
+    }
+    s.push('\n');
     let cell = |ens: &str, row: &str, stat: &str| {
         c.stats
             .iter()

@@ -4,7 +4,10 @@
 //! - `scene.toml`: the resolved scene (base seed included) and `ensemble.json` (mesogeo
 //!   version, experiment count); a rerun with another scene in the same folder is refused;
 //! - `parts/eNNNNNN/`: one complete experiment (the files of `mesogeo run`), written in a
-//!   hidden temporary folder and renamed when complete, so a kill leaves no torn part;
+//!   hidden temporary folder `.eNNNNNN.<pid>.tmp` and renamed when complete, so a kill
+//!   leaves no torn part; `.eNNNNNN.lock` is the claim of the process computing it
+//!   (`claim`), so any number of processes (shards, or the same command twice) may run on
+//!   one folder at once, each experiment computed once;
 //! - `failed/eNNNNNN.txt`: why an experiment failed (it is retried on the next run), and with
 //!   `--keep-failed` `failed/eNNNNNN/`: the last state of a pour that did not settle or a
 //!   failed loading (NOT_SETTLED).
@@ -15,8 +18,11 @@
 //! The seed of experiment i is a function of the base seed and i alone (SplitMix64), so the
 //! result does not depend on threads, shards or resumption.
 
+pub mod claim;
+
 use std::path::{Path, PathBuf};
 
+use self::claim::Claim;
 use crate::SceneConfig;
 
 use crate::{ExperimentError, Start, run_experiment_from, write_experiment, write_last_state};
@@ -95,19 +101,28 @@ pub fn part_dir(dir: &Path, i: u64) -> PathBuf {
 }
 
 /// Prepares `dir` for `cfg`: stores the scene, or checks that the stored one is the same.
+/// Safe when several processes prepare one folder at once: the scene is stored with a
+/// no-replace link, so the first process's scene is the folder's and the others compare.
 pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), EnsembleError> {
     std::fs::create_dir_all(dir.join("parts")).map_err(|e| io(dir, e))?;
     let scene_path = dir.join("scene.toml");
     let text = cfg.to_toml().map_err(|e| io(&scene_path, e))?;
-    if scene_path.exists() {
-        let stored = SceneConfig::load(&scene_path, &[]).map_err(|e| io(&scene_path, e))?;
-        if &stored != cfg {
-            return Err(EnsembleError::SceneChanged {
-                dir: dir.display().to_string(),
-            });
+    if !scene_path.exists() {
+        let tmp = dir.join(format!(".scene.toml.{}.tmp", std::process::id()));
+        std::fs::write(&tmp, &text).map_err(|e| io(&tmp, e))?;
+        let linked = std::fs::hard_link(&tmp, &scene_path);
+        let _ = std::fs::remove_file(&tmp);
+        match linked {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(io(&scene_path, e)),
         }
-    } else {
-        geo_io::write_text_atomic(&scene_path, &text).map_err(|e| io(&scene_path, e))?;
+    }
+    let stored = SceneConfig::load(&scene_path, &[]).map_err(|e| io(&scene_path, e))?;
+    if &stored != cfg {
+        return Err(EnsembleError::SceneChanged {
+            dir: dir.display().to_string(),
+        });
     }
     let meta = serde_json::json!({
         "mesogeo_version": env!("CARGO_PKG_VERSION"),
@@ -115,24 +130,67 @@ pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), En
     });
     geo_io::write_text_atomic(&dir.join("ensemble.json"), &meta.to_string())
         .map_err(|e| io(dir, e))?;
-    // Temporary folders of a killed run: never complete, always redone.
-    let parts = dir.join("parts");
-    for e in std::fs::read_dir(&parts).map_err(|e| io(&parts, e))? {
-        let p = e.map_err(|e| io(&parts, e))?.path();
-        if p.file_name()
-            .is_some_and(|n| n.to_string_lossy().starts_with('.'))
-        {
-            let _ = std::fs::remove_dir_all(&p);
-        }
-    }
+    claim::sweep_abandoned(dir).map_err(|e| io(&dir.join("parts"), e))?;
     Ok(())
 }
 
-/// Runs (or skips, when complete) experiment `i` into its part folder.
+/// Runs (or skips, when complete) experiment `i` into its part folder, if no other process
+/// holds it; `None` when one does (the caller retries with [`run_claimed`] and waits).
+pub fn try_run_one(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options) -> Option<Outcome> {
+    if part_dir(dir, i).join("summary.parquet").exists() {
+        return Some(Outcome::Skipped);
+    }
+    match Claim::try_take(dir, i) {
+        Ok(Some(c)) => Some(run_claimed(dir, cfg, i, opts, &c)),
+        Ok(None) => None,
+        Err(e) => Some(Outcome::Failed(format!(
+            "experiment {i}: claiming {}: {e}",
+            claim::lock_path(dir, i).display()
+        ))),
+    }
+}
+
+/// Runs (or skips, when complete) experiment `i`, waiting for another process that holds
+/// it: when this returns, the experiment is complete or failed (by this process or the
+/// other), or its holder died and this process computed it.
 pub fn run_one(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options) -> Outcome {
+    if part_dir(dir, i).join("summary.parquet").exists() {
+        return Outcome::Skipped;
+    }
+    let asked = std::time::SystemTime::now();
+    match Claim::take(dir, i) {
+        Ok(c) => failed_since(dir, i, asked).unwrap_or_else(|| run_claimed(dir, cfg, i, opts, &c)),
+        Err(e) => Outcome::Failed(format!(
+            "experiment {i}: claiming {}: {e}",
+            claim::lock_path(dir, i).display()
+        )),
+    }
+}
+
+/// The failure another process recorded for experiment `i` since `t` (while this one
+/// waited for its claim): the same seed would fail the same way, so it is not redone.
+fn failed_since(dir: &Path, i: u64, t: std::time::SystemTime) -> Option<Outcome> {
+    let f = dir.join("failed").join(format!("e{i:06}.txt"));
+    let modified = std::fs::metadata(&f).and_then(|m| m.modified()).ok()?;
+    if modified < t {
+        return None;
+    }
+    let text = std::fs::read_to_string(&f).ok()?;
+    Some(Outcome::Failed(text.trim_end().to_string()))
+}
+
+/// Experiment `i` under its claim: whatever temporary folder of `i` exists is abandoned
+/// (its writer held the claim and is gone), and so is a final folder without a summary.
+fn run_claimed(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options, _claim: &Claim) -> Outcome {
     let final_dir = part_dir(dir, i);
     if final_dir.join("summary.parquet").exists() {
         return Outcome::Skipped;
+    }
+    for t in claim::temporaries(dir, i) {
+        let _ = std::fs::remove_dir_all(t);
+    }
+    if final_dir.exists() {
+        let _ = std::fs::remove_dir_all(&final_dir);
     }
     let tmp = dir
         .join("parts")
@@ -209,8 +267,46 @@ pub fn run_ensemble(
         .filter(|i| i % shard.n == shard.k)
         .collect();
     let workers = rayon::current_num_threads().clamp(1, ids.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
     let done = std::sync::Mutex::new(Vec::with_capacity(ids.len()));
+    let deferred = std::sync::Mutex::new(Vec::new());
+    // First the experiments nobody holds, then those another process held, waiting for it:
+    // a process returns when every experiment of its shard is complete or failed.
+    let try_pass = |i: u64| match try_run_one(dir, cfg, i, opts) {
+        Some(o) => Some(o),
+        None => {
+            if let Ok(mut d) = deferred.lock() {
+                d.push(i);
+            }
+            None
+        }
+    };
+    run_workers(&ids, workers, &try_pass, progress, &done);
+    let mut later = deferred.into_inner().unwrap_or_default();
+    later.sort_unstable();
+    run_workers(
+        &later,
+        workers,
+        &|i| Some(run_one(dir, cfg, i, opts)),
+        progress,
+        &done,
+    );
+    let _ = claim::sweep_abandoned(dir);
+    let mut out = done.into_inner().unwrap_or_default();
+    out.sort_by_key(|(i, _)| *i);
+    Ok(out)
+}
+
+/// Runs `job` over `ids` on `workers` plain threads taking the next index from a shared
+/// counter (see [`run_ensemble`] for why not rayon tasks), each inside a rayon pool of
+/// one thread of its own; an index whose job returns `None` is left to a later pass.
+fn run_workers(
+    ids: &[u64],
+    workers: usize,
+    job: &(dyn Fn(u64) -> Option<Outcome> + Sync),
+    progress: &(dyn Fn(u64, &Outcome) + Sync),
+    done: &std::sync::Mutex<Vec<(u64, Outcome)>>,
+) {
+    let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..workers {
             s.spawn(|| {
@@ -219,9 +315,10 @@ pub fn run_ensemble(
                     let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(&i) = ids.get(k) else { break };
                     let o = match &own {
-                        Some(pool) => pool.install(|| run_one(dir, cfg, i, opts)),
-                        None => run_one(dir, cfg, i, opts),
+                        Some(pool) => pool.install(|| job(i)),
+                        None => job(i),
                     };
+                    let Some(o) = o else { continue };
                     progress(i, &o);
                     if let Ok(mut d) = done.lock() {
                         d.push((i, o));
@@ -230,7 +327,4 @@ pub fn run_ensemble(
             });
         }
     });
-    let mut out = done.into_inner().unwrap_or_default();
-    out.sort_by_key(|(i, _)| *i);
-    Ok(out)
 }
