@@ -26,7 +26,8 @@ pub struct BackendConfig {
     /// Damping ratio of rapier's contact regularisation (overrides the preset).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
-    /// DEM: time step over the critical step 2 sqrt(m_eff,min / k_n) (overrides the preset).
+    /// DEM: time step over the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta)
+    /// of the lightest pair (`backend::dem::law::critical_step`; overrides the preset).
     #[serde(default)]
     pub safety_factor: Option<f64>,
     /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.05:

@@ -27,11 +27,14 @@ impl DemBackend {
             .map(|r| p.density * std::f64::consts::PI * r * r * THICKNESS)
             .collect();
         let m_min = m.iter().cloned().fold(f64::INFINITY, f64::min);
-        let dt_critical = 2.0 * (0.5 * m_min / kn).sqrt();
+        let frictional = mu > 0.0 || law.mu_floor > 0.0 || law.mu_wall > 0.0;
+        let dt_critical = critical_step(&law, 0.5 * m_min, frictional);
+        // Fractions of the damped critical step: 0.375 of it at the default restitution
+        // 0.5 is the 0.3 of the undamped step these presets were measured at.
         let safety = b.safety_factor.unwrap_or(match b.preset {
-            Preset::Fast => 0.3,
-            Preset::Balanced => 0.2,
-            Preset::Accurate => 0.1,
+            Preset::Fast => 0.375,
+            Preset::Balanced => 0.25,
+            Preset::Accurate => 0.125,
         });
         let dt = match b.dt {
             Some(dt) if dt > dt_critical => {
@@ -39,8 +42,8 @@ impl DemBackend {
                     field: "backend.dt".into(),
                     value: dt.to_string(),
                     allowed: format!(
-                        "at most the critical step 2 sqrt(m_eff / k_n) = {dt_critical:.3e} s \
-                         for the dem backend at this E and D"
+                        "at most the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta) = \
+                         {dt_critical:.3e} s of the dem backend at this E, D and restitution"
                     ),
                 }
                 .into());
@@ -91,10 +94,7 @@ impl DemBackend {
             safety,
             local_damping: b.local_damping.unwrap_or(0.05),
             skin,
-            rotations: mu > 0.0
-                || law.mu_floor > 0.0
-                || law.mu_wall > 0.0
-                || b.rotations == Rotations::Always,
+            rotations: frictional || b.rotations == Rotations::Always,
             gravity: cfg.gravity.g,
             domain: Domain {
                 width: cfg.domain.width,

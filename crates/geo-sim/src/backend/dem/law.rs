@@ -52,6 +52,39 @@ pub fn damping_ratio(e: f64) -> f64 {
     }
 }
 
+/// The largest stable step of the leapfrog for one spring-dashpot mode of natural
+/// frequency `omega` (rad/s) and damping ratio `zeta`, s:
+/// `dt_c = (2 / omega) (sqrt(1 + zeta^2) - zeta)`; 2 / omega without damping.
+///
+/// The dashpot sees the half-step velocity v(n - 1/2) = (x_n - x_{n-1}) / dt, so the mode
+/// obeys x_{n+1} - 2 x_n + x_{n-1} = -(omega dt)^2 x_n - 2 zeta omega dt (x_n - x_{n-1}),
+/// whose characteristic polynomial lambda^2 + (a^2 + 2 zeta a - 2) lambda + 1 - 2 zeta a
+/// (a = omega dt) has both roots inside the unit circle (Jury's criterion) exactly for
+/// a^2 + 4 zeta a - 4 < 0: the bound above. It is the central-difference bound with
+/// damping of Belytschko, Liu & Moran, *Nonlinear Finite Elements for Continua and
+/// Structures* (2000), ch. 6. A dashpot at zeta = 1 (restitution 0) shrinks the step to
+/// 0.41 of the undamped one. Verified: a pair held in contact rings down at 0.98 of it and
+/// grows at 1.02 (`tests::the_damped_step_limit_is_sharp`).
+pub fn damped_step_limit(omega: f64, zeta: f64) -> f64 {
+    2.0 / omega * ((1.0 + zeta * zeta).sqrt() - zeta)
+}
+
+/// The critical step of a contact between two disks of effective mass `m_eff` (kg per m
+/// of thickness), s: the smaller of the normal mode's (k_n on m_eff, damping ratio zeta)
+/// and, where the contact carries friction (`tangential`), the tangential mode's (k_t on
+/// m_eff / 3, since rolling adds r^2 / I = 2 / m per disk to 1 / m; its ratio is
+/// zeta_t = c_t / (2 sqrt(m_t k_t)) with c_t the tangential dashpot).
+pub fn critical_step(law: &Law, m_eff: f64, tangential: bool) -> f64 {
+    let normal = damped_step_limit((law.kn / m_eff).sqrt(), law.zeta);
+    if !tangential || law.kt <= 0.0 {
+        return normal;
+    }
+    let m_t = m_eff / 3.0;
+    let c_t = law.tangential_damping * 2.0 * law.zeta * (m_eff * law.kn).sqrt();
+    let zeta_t = c_t / (2.0 * (m_t * law.kt).sqrt());
+    normal.min(damped_step_limit((law.kt / m_t).sqrt(), zeta_t))
+}
+
 /// What one contact evaluation gives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactForce {

@@ -6,10 +6,15 @@
 //! integration is YADE's leapfrog (velocities at half steps, a symplectic scheme) with its
 //! non-viscous local damping `f_k *= 1 - d sgn(f_k v_k)` on every degree of freedom.
 //!
-//! **Time step.** A contact is a spring of stiffness k_n on the effective mass m_eff, which
-//! the leapfrog integrates stably only for dt < 2 / omega = 2 sqrt(m_eff / k_n). With
-//! m_eff,min = m_min / 2 (two of the lightest disks) this is the critical step; the step is
-//! `safety_factor` times it, and a configured `backend.dt` above it is refused.
+//! **Time step.** A contact is a spring of stiffness k_n with a dashpot of damping ratio
+//! zeta on the effective mass m_eff, which the leapfrog integrates stably only for
+//! dt < (2 / omega)(sqrt(1 + zeta^2) - zeta), omega = sqrt(k_n / m_eff) (`law::
+//! damped_step_limit`: the dashpot shrinks it, to 0.41 of 2 / omega at restitution 0), and
+//! likewise for its tangential spring and dashpot. With m_eff,min = m_min / 2 (two of the
+//! lightest disks) the smaller of the two is the critical step; the step is
+//! `safety_factor` times it, and a configured `backend.dt` above it is refused. A packing's
+//! stiffest mode rings faster than one pair (sqrt(3) times for a triangular lattice of
+//! normal springs), which is why the presets keep to 0.375 of it or less.
 //!
 //! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
@@ -31,7 +36,7 @@ use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use self::kernel::*;
-use self::law::{Law, damping_ratio, evaluate};
+use self::law::{Law, critical_step, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use self::state::{Body, DemFooting, Kin, WallState};
 use self::sweep::Layout;

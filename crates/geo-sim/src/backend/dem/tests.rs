@@ -179,3 +179,45 @@ fn results_do_not_depend_on_the_thread_count() {
         assert_eq!(a_load, c_load, "{threads} threads, region {region}");
     }
 }
+
+/// A frictionless disk resting on the floor (a contact of m_eff = m, so its limit is
+/// sqrt(2) times the pair's critical step), started 1.05 x its equilibrium overlap deep (a
+/// ring small enough never to lose the contact),
+/// without local damping: its ring grows past the initial amplitude just above the damped
+/// limit and rings down just below it, at every damping ratio but zero (neutral there).
+#[test]
+fn the_damped_step_limit_is_sharp() {
+    let ring = |e: f64, fraction: f64| {
+        let probe = scene(&[
+            "particles.friction_angle=0.0",
+            &format!("particles.restitution={e}"),
+            "backend.local_damping=0.0",
+        ]);
+        let r = 0.005;
+        let m = probe.particles.density * std::f64::consts::PI * r * r * THICKNESS;
+        let eq = m * probe.gravity.g / (probe.particles.youngs_modulus * THICKNESS);
+        let cloud = [DiskInit {
+            x: 0.0,
+            z: r - 1.05 * eq,
+            radius: r,
+        }];
+        let mut b = DemBackend::new(&probe, &cloud, 0).unwrap();
+        // Past the configurable limit (the pair's), so set directly.
+        b.dt = fraction * std::f64::consts::SQRT_2 * b.dt_critical();
+        b.step(3000);
+        let mut late: f64 = 0.0;
+        for _ in 0..200 {
+            b.step(1);
+            late = late.max((r - b.kin[0].x[1] - eq).abs());
+        }
+        late / (0.05 * eq)
+    };
+    for e in [0.0, 0.1, 0.5, 0.9] {
+        let (below, above) = (ring(e, 0.98), ring(e, 1.02));
+        assert!(below < 1.0, "e = {e}: grew at 0.98 of the limit ({below})");
+        assert!(
+            above > 1.0,
+            "e = {e}: decayed at 1.02 of the limit ({above})"
+        );
+    }
+}
