@@ -61,6 +61,41 @@ fn bad_input_names_the_field_and_leaves_no_output() {
             &["--set", "control_points.0.ratio=2.0"],
             "control_points[0].x",
         ),
+        // Values that used to give nonsense with exit 0.
+        (
+            &["--set", "particles.youngs_modulus=1e4"],
+            "largest overlap / D",
+        ),
+        (
+            &["--set", "particles.youngs_modulus=1e3"],
+            "largest overlap / D",
+        ),
+        (
+            &["--set", "gravity.g=1000", "--set", "particles.count=160"],
+            "largest overlap / D",
+        ),
+        (
+            &["--set", "backend.dt=0.01", "--set", "particles.count=160"],
+            "largest overlap / D",
+        ),
+        (
+            &["--set", "settle.net_force_ratio=1"],
+            "settle.net_force_ratio",
+        ),
+        (
+            &["--set", "settle.unbalanced_force_ratio=1"],
+            "settle.unbalanced_force_ratio",
+        ),
+        (
+            &["--set", "settle.kinetic_energy_ratio=1"],
+            "settle.kinetic_energy_ratio",
+        ),
+        (&["--set", "settle.max_overlap=0.9"], "settle.max_overlap"),
+        (
+            &["--set", "settle.floor_tolerance=0.5"],
+            "settle.floor_tolerance",
+        ),
+        (&["--backend", "dem", "--set", "backend.dt=1e-4"], "damped"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["run", &scene, "--out", &out_s];

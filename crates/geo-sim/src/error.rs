@@ -45,6 +45,13 @@ pub enum SimError {
         step: u64,
         sim_time: f64,
     },
+    #[error("unphysical state at rest: {quantity} = {value:.4e}, allowed {allowed}; {hint}")]
+    Unphysical {
+        quantity: String,
+        value: f64,
+        allowed: String,
+        hint: String,
+    },
     #[error("disk generation: {0}")]
     Generation(String),
     #[error(

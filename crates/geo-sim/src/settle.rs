@@ -159,8 +159,80 @@ pub fn watched_snapshot(backend: &dyn Backend, watch: &Watch) -> Result<Snapshot
     Ok(snap)
 }
 
-/// Steps `backend` until the criterion holds, or fails at the simulated-time cap.
+/// Whether a state at rest is physically sane, else the quantity that is not: the floor
+/// carries the weight plus `footing_load` (N/m) to within `settle.floor_tolerance`, no
+/// contact overlaps by more than `settle.max_overlap` D, and the bulk porosity (the box's
+/// area up to the top of the highest disk less the disks' area, over it) lies in (0, 1).
+/// A soft contact law or a step too coarse for g can meet every rest criterion with grains
+/// sunk into each other (E = 1e3 Pa: overlaps of 1.35 D, porosity -1.5): not a packing.
+pub fn sanity(s: &Snapshot, cfg: &SimConfig, footing_load: f64) -> Result<(), SimError> {
+    let st = &cfg.settle;
+    let d = cfg.particles.diameter;
+    let bad = |quantity: &str, value: f64, allowed: String, hint: &str| SimError::Unphysical {
+        quantity: quantity.into(),
+        value,
+        allowed,
+        hint: hint.into(),
+    };
+    let carried = s.weight() + footing_load;
+    if carried > 0.0 {
+        let r = s.floor_reaction() / carried;
+        if r.is_nan() || (r - 1.0).abs() > st.floor_tolerance {
+            return Err(bad(
+                "floor reaction / (weight + footing load)",
+                r,
+                format!("1 +- settle.floor_tolerance = {}", st.floor_tolerance),
+                "the packing is not at rest on the floor (tighten the settle limits, or \
+                 raise settle.max_sim_time)",
+            ));
+        }
+    }
+    let deepest = s.contacts.iter().map(|c| c.overlap).fold(0.0, f64::max) / d;
+    if deepest.is_nan() || deepest > st.max_overlap {
+        return Err(bad(
+            "largest overlap / D",
+            deepest,
+            format!("at most settle.max_overlap = {}", st.max_overlap),
+            "the grains sink into each other: raise particles.youngs_modulus, or lower \
+             backend.dt or gravity.g",
+        ));
+    }
+    let top = s.disks.iter().map(|k| k.z + k.radius).fold(0.0, f64::max);
+    if top > 0.0 {
+        let solid: f64 = s
+            .disks
+            .iter()
+            .map(|k| std::f64::consts::PI * k.radius * k.radius)
+            .sum();
+        let porosity = 1.0 - solid / (s.domain.width * top);
+        if !(porosity > 0.0 && porosity < 1.0) {
+            return Err(bad(
+                "bulk porosity",
+                porosity,
+                "0 < porosity < 1".into(),
+                "the disks overlap more than they fill: raise particles.youngs_modulus",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Steps `backend` until the criterion holds, or fails at the simulated-time cap; a state
+/// at rest must then pass [`sanity`].
 pub fn settle(
+    backend: &mut dyn Backend,
+    cfg: &SimConfig,
+    observer: &mut dyn FnMut(&Progress),
+) -> Result<(Snapshot, Balance), SimError> {
+    let (snap, bal) = settle_to_rest(backend, cfg, observer)?;
+    let load = backend.footing().map_or(0.0, |f| f.load);
+    sanity(&snap, cfg, load)?;
+    Ok((snap, bal))
+}
+
+/// [`settle`] without the sanity check: for a stage that is not the scene's own grains (a
+/// soft deposition, whose overlaps are those of a softer law).
+pub(crate) fn settle_to_rest(
     backend: &mut dyn Backend,
     cfg: &SimConfig,
     observer: &mut dyn FnMut(&Progress),
@@ -258,6 +330,33 @@ mod tests {
                 sim_time: 0.0,
             },
         }
+    }
+
+    /// Each guard alone refuses a state at rest, naming its quantity: the floor carrying
+    /// 0.9 of the weight, an overlap of 0.1 D, disks sunk into each other (porosity < 0).
+    #[test]
+    fn the_sanity_guards_refuse_an_unphysical_rest() {
+        let c = cfg();
+        assert_eq!(sanity(&one_disk(0.0, 1.0), &c, 0.0), Ok(()));
+        let msg = |s: &Snapshot, load: f64| sanity(s, &c, load).unwrap_err().to_string();
+        let m = msg(&one_disk(0.0, 0.9), 0.0);
+        assert!(
+            m.contains("floor reaction") && m.contains("9.0000e-1"),
+            "{m}"
+        );
+        // Under a footing load of half the weight the floor must carry 1.5 W.
+        let w = one_disk(0.0, 1.0).weight();
+        let m = msg(&one_disk(0.0, 1.0), 0.5 * w);
+        assert!(m.contains("floor reaction"), "{m}");
+        assert_eq!(sanity(&one_disk(0.0, 1.5), &c, 0.5 * w), Ok(()));
+        let mut deep = one_disk(0.0, 1.0);
+        deep.contacts[0].overlap = 0.1 * c.particles.diameter;
+        let m = msg(&deep, 0.0);
+        assert!(m.contains("largest overlap / D = 1.0000e-1"), "{m}");
+        let mut sunk = one_disk(0.0, 1.0);
+        sunk.domain.width = 0.005;
+        let m = msg(&sunk, 0.0);
+        assert!(m.contains("bulk porosity"), "{m}");
     }
 
     #[test]

@@ -31,6 +31,14 @@ pub struct Settle {
     /// Simulated time between two checks of the criterion, s.
     #[serde(default = "default_check_interval")]
     pub check_interval: f64,
+    /// A state at rest is accepted only if the floor carries the weight (plus a footing's
+    /// load) to within this fraction of it (`crate::settle::sanity`).
+    #[serde(default = "default_floor_tolerance")]
+    pub floor_tolerance: f64,
+    /// A state at rest is accepted only if no contact overlaps by more than this fraction of
+    /// the mean diameter D: deeper, the grains are not the scene's (too soft, or crushed).
+    #[serde(default = "default_max_overlap")]
+    pub max_overlap: f64,
 }
 
 fn default_unbalanced() -> f64 {
@@ -51,6 +59,12 @@ fn default_max_time() -> f64 {
 fn default_check_interval() -> f64 {
     0.02
 }
+fn default_floor_tolerance() -> f64 {
+    0.02
+}
+fn default_max_overlap() -> f64 {
+    0.05
+}
 
 impl Default for Settle {
     fn default() -> Self {
@@ -61,6 +75,8 @@ impl Default for Settle {
             consecutive_checks: default_consecutive(),
             max_sim_time: default_max_time(),
             check_interval: default_check_interval(),
+            floor_tolerance: default_floor_tolerance(),
+            max_overlap: default_max_overlap(),
         }
     }
 }
@@ -68,26 +84,42 @@ impl Default for Settle {
 impl Settle {
     pub(super) fn validate(&self) -> Result<(), ConfigError> {
         let s = self;
+        // Looser than these, "at rest" stops meaning a packing at rest: a net force ratio of
+        // 1 let a pile "settle" in free fall with the floor carrying a tenth of its weight.
         check(
             "settle.unbalanced_force_ratio",
             s.unbalanced_force_ratio,
             1e-6,
-            1.0,
-            "1e-6 to 1",
+            0.2,
+            "1e-6 to 0.2",
         )?;
         check(
             "settle.kinetic_energy_ratio",
             s.kinetic_energy_ratio,
             1e-14,
-            1.0,
-            "1e-14 to 1",
+            1e-3,
+            "1e-14 to 1e-3 (an rms speed of 0.014 m/s for 1 cm grains)",
         )?;
         check(
             "settle.net_force_ratio",
             s.net_force_ratio,
             1e-9,
-            1.0,
-            "1e-9 to 1",
+            0.05,
+            "1e-9 to 0.05",
+        )?;
+        check(
+            "settle.floor_tolerance",
+            s.floor_tolerance,
+            1e-4,
+            0.2,
+            "1e-4 to 0.2 (a fraction of the weight)",
+        )?;
+        check(
+            "settle.max_overlap",
+            s.max_overlap,
+            1e-7,
+            0.5,
+            "1e-7 to 0.5 (a fraction of the mean diameter)",
         )?;
         check_u(
             "settle.consecutive_checks",

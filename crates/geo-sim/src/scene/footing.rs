@@ -453,6 +453,7 @@ pub fn load(
             0
         };
         if held >= cfg.settle.consecutive_checks {
+            crate::settle::sanity(&snap, cfg, r.load)?;
             break (FootingEnd::Held, snap, bal, settlement, travel);
         }
         if k >= max_steps {

@@ -7,7 +7,7 @@ use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::generate::pour_cloud;
 use crate::scene::footing::{LastState, keeping_last};
-use crate::settle::{Balance, Progress, settle};
+use crate::settle::{Balance, Progress, settle, settle_to_rest};
 
 /// Steps over which a soft deposition is stiffened to the scene's E, and how often the
 /// stiffness is raised meanwhile: slow enough that the packing rings once and settles.
@@ -66,7 +66,7 @@ fn settle_pour(
     let soft = cfg.pour.deposition_stiffness;
     if soft < 1.0 {
         b.set_stiffness_scale(soft);
-        settle(b, cfg, observer)?;
+        settle_to_rest(b, cfg, observer)?;
         stiffen(b, soft, STIFFEN_STEPS, RESCALE);
     }
     settle(b, cfg, observer)
