@@ -216,7 +216,15 @@ impl SceneArgs {
             sets.push(format!("backend.preset=\"{p}\""));
         }
         sets.extend(self.sets.iter().cloned());
-        Ok(SceneConfig::load(path, &sets)?)
+        let cfg = SceneConfig::load(path, &sets)?;
+        if cfg.control_points.is_empty() && cfg.control_rows.is_empty() {
+            eprintln!(
+                "mesogeo: note: {} has no [[control_points]] or [[control_rows]]: the runs \
+                 write packings and per-disk stresses, and samples.parquet has no rows",
+                path.display()
+            );
+        }
+        Ok(cfg)
     }
 }
 

@@ -96,6 +96,22 @@ fn bad_input_names_the_field_and_leaves_no_output() {
             "settle.floor_tolerance",
         ),
         (&["--backend", "dem", "--set", "backend.dt=1e-4"], "damped"),
+        // Days of stepping, refused before the first step; a wall-clock limit passed.
+        (&["--set", "backend.dt=1e-9"], "settle.max_steps"),
+        (
+            &[
+                "--backend",
+                "dem",
+                "--set",
+                "particles.count=300",
+                "--set",
+                "domain.width=0.15",
+                "--set",
+                "settle.max_wall_time=0.05",
+            ],
+            "wall-clock limit: the settle ran",
+        ),
+        (&["--set", "settle.max_wall_time=0"], "settle.max_wall_time"),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["run", &scene, "--out", &out_s];
@@ -909,4 +925,56 @@ fn footing_runs_load_a_saved_bed_and_keep_a_failed_state() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("parts/"), "{err}");
+}
+
+/// The resolved `scene.toml` a run writes holds every override, the seed included: run
+/// again from it alone, it gives the same bytes (wall times aside, in the summary). A scene
+/// without control points says what it will not produce.
+#[test]
+fn a_stored_scene_reproduces_its_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let o = mesogeo(&[
+        "run",
+        &scene,
+        "--out",
+        a.to_str().unwrap(),
+        "--seed",
+        "9",
+        "--preset",
+        "accurate",
+        "--set",
+        "particles.count=50",
+        "--set",
+        "particles.restitution=0.3",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stored = a.join("scene.toml").display().to_string();
+    let o = mesogeo(&["run", &stored, "--out", b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "particles.parquet",
+        "contacts.parquet",
+        "stress.parquet",
+        "samples.parquet",
+        "profile.parquet",
+        "scene.toml",
+    ] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs when rerun from the stored scene");
+    }
+    let text = common::scene_toml("bare", 2, 40, 0.08);
+    let bare = common::scene_file(tmp.path(), "bare.toml", &text);
+    let c = tmp.path().join("c");
+    let o = mesogeo(&["run", &bare, "--out", c.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no [[control_points]] or [[control_rows]]"),
+        "{err}"
+    );
 }

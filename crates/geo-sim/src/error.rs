@@ -52,6 +52,29 @@ pub enum SimError {
         allowed: String,
         hint: String,
     },
+    #[error(
+        "too many steps: settle.max_sim_time / dt = {max_sim_time} s / {dt:.3e} s = {steps:.3e} \
+         steps, over settle.max_steps = {limit:.3e}; raise settle.max_steps to run it anyway, \
+         or lower settle.max_sim_time or raise the time step"
+    )]
+    TooManySteps {
+        max_sim_time: f64,
+        dt: f64,
+        steps: f64,
+        limit: f64,
+    },
+    #[error(
+        "wall-clock limit: {stage} ran {wall:.1} s, over settle.max_wall_time = {limit} s, at \
+         {sim_time:.4} s simulated ({steps} steps); raise settle.max_wall_time, or lower the \
+         particle count or the stiffness"
+    )]
+    WallTime {
+        stage: &'static str,
+        wall: f64,
+        limit: f64,
+        sim_time: f64,
+        steps: u64,
+    },
     #[error("disk generation: {0}")]
     Generation(String),
     #[error(

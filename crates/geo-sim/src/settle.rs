@@ -217,6 +217,26 @@ pub fn sanity(s: &Snapshot, cfg: &SimConfig, footing_load: f64) -> Result<(), Si
     Ok(())
 }
 
+/// Fails once a stage that began at `start` has run past `settle.max_wall_time`.
+pub fn wall_clock(
+    cfg: &SimConfig,
+    stage: &'static str,
+    start: std::time::Instant,
+    backend: &dyn Backend,
+) -> Result<(), SimError> {
+    let wall = start.elapsed().as_secs_f64();
+    if wall > cfg.settle.max_wall_time {
+        return Err(SimError::WallTime {
+            stage,
+            wall,
+            limit: cfg.settle.max_wall_time,
+            sim_time: backend.sim_time(),
+            steps: backend.steps(),
+        });
+    }
+    Ok(())
+}
+
 /// Steps `backend` until the criterion holds, or fails at the simulated-time cap; a state
 /// at rest must then pass [`sanity`].
 pub fn settle(
@@ -263,6 +283,7 @@ pub(crate) fn settle_to_rest(
         if held >= cfg.settle.consecutive_checks {
             return Ok((snap, bal));
         }
+        wall_clock(cfg, "the settle", start, backend)?;
         if left(backend) < 1.0 {
             return Err(SimError::DidNotSettle {
                 sim_time: backend.sim_time(),

@@ -196,16 +196,36 @@ pub fn restore(cfg: &SimConfig, c: &Checkpoint) -> Result<Box<dyn Backend>, SimE
         )
         .into());
     }
-    match cfg.backend.kind {
-        BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::restore(cfg, c)?)),
-        BackendKind::Dem => Ok(Box::new(dem::DemBackend::restore(cfg, c)?)),
-    }
+    let b: Box<dyn Backend> = match cfg.backend.kind {
+        BackendKind::Rapier => Box::new(rapier::RapierBackend::restore(cfg, c)?),
+        BackendKind::Dem => Box::new(dem::DemBackend::restore(cfg, c)?),
+    };
+    check_steps(cfg, b.dt())?;
+    Ok(b)
 }
 
 /// Builds the configured backend around an initial cloud.
+/// Refused before any step when its step cap `settle.max_sim_time / dt` passes
+/// `settle.max_steps`: the estimate of a run's length that needs no clock.
 pub fn build(cfg: &SimConfig, cloud: &[DiskInit], seed: u64) -> Result<Box<dyn Backend>, SimError> {
-    match cfg.backend.kind {
-        BackendKind::Rapier => Ok(Box::new(rapier::RapierBackend::new(cfg, cloud, seed)?)),
-        BackendKind::Dem => Ok(Box::new(dem::DemBackend::new(cfg, cloud, seed)?)),
+    let b: Box<dyn Backend> = match cfg.backend.kind {
+        BackendKind::Rapier => Box::new(rapier::RapierBackend::new(cfg, cloud, seed)?),
+        BackendKind::Dem => Box::new(dem::DemBackend::new(cfg, cloud, seed)?),
+    };
+    check_steps(cfg, b.dt())?;
+    Ok(b)
+}
+
+/// The step cap of a run at step `dt` against `settle.max_steps`.
+pub fn check_steps(cfg: &SimConfig, dt: f64) -> Result<(), SimError> {
+    let steps = (cfg.settle.max_sim_time / dt).ceil();
+    if steps > cfg.settle.max_steps {
+        return Err(SimError::TooManySteps {
+            max_sim_time: cfg.settle.max_sim_time,
+            dt,
+            steps,
+            limit: cfg.settle.max_steps,
+        });
     }
+    Ok(())
 }

@@ -39,6 +39,14 @@ pub struct Settle {
     /// the mean diameter D: deeper, the grains are not the scene's (too soft, or crushed).
     #[serde(default = "default_max_overlap")]
     pub max_overlap: f64,
+    /// A run whose step cap `max_sim_time / dt` exceeds this many steps is refused before
+    /// it starts (raise it to run one anyway): `backend.dt = 1e-9` s would step for days.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: f64,
+    /// Wall-clock limit of each stage of a run (the pour's settle, a re-settle, the footing's
+    /// loading), s: past it the run ends with "wall-clock limit".
+    #[serde(default = "default_max_wall_time")]
+    pub max_wall_time: f64,
 }
 
 fn default_unbalanced() -> f64 {
@@ -65,6 +73,12 @@ fn default_floor_tolerance() -> f64 {
 fn default_max_overlap() -> f64 {
     0.05
 }
+fn default_max_steps() -> f64 {
+    2e8
+}
+fn default_max_wall_time() -> f64 {
+    86_400.0
+}
 
 impl Default for Settle {
     fn default() -> Self {
@@ -77,6 +91,8 @@ impl Default for Settle {
             check_interval: default_check_interval(),
             floor_tolerance: default_floor_tolerance(),
             max_overlap: default_max_overlap(),
+            max_steps: default_max_steps(),
+            max_wall_time: default_max_wall_time(),
         }
     }
 }
@@ -113,6 +129,14 @@ impl Settle {
             1e-4,
             0.2,
             "1e-4 to 0.2 (a fraction of the weight)",
+        )?;
+        check("settle.max_steps", s.max_steps, 1e3, 1e13, "1e3 to 1e13")?;
+        check(
+            "settle.max_wall_time",
+            s.max_wall_time,
+            0.01,
+            1e7,
+            "0.01 to 1e7 s",
         )?;
         check(
             "settle.max_overlap",

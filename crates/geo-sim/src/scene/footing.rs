@@ -312,6 +312,7 @@ pub fn load(
     let mut last_settlement = f64::NAN;
     b.set_footing_velocity(v);
     let lost = || SimError::Footing("the backend lost the footing".into());
+    let loading = std::time::Instant::now();
     let mut k = 0u64;
     let (end, snap, balance, settlement, travel) = loop {
         // Up to the next check, the drive after every step (in one parallel region on the
@@ -437,6 +438,11 @@ pub fn load(
         });
         if let Some(end) = end {
             break (end, snap, bal, settlement, travel);
+        }
+        if let Err(e) = crate::settle::wall_clock(cfg, "the footing's loading", loading, b.as_ref())
+        {
+            *last = Some(LastState::of(b.as_ref(), &history));
+            return Err(e);
         }
         if push {
             continue;
