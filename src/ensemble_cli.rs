@@ -6,6 +6,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
+use mesogeo::ensemble::shard::{self, SlurmArray};
 use mesogeo::ensemble::{Outcome, Shard, run_ensemble};
 
 #[derive(clap::Args)]
@@ -18,10 +19,15 @@ pub struct EnsembleArgs {
     /// Ensemble folder: rerunning the same command resumes it.
     #[arg(long)]
     out: PathBuf,
-    /// Run only the experiments i with i mod N == K (default: SLURM_ARRAY_TASK_ID /
-    /// SLURM_ARRAY_TASK_COUNT when set, else all).
-    #[arg(long)]
+    /// Run only the experiments i with i mod N == K (default in a Slurm array:
+    /// K = SLURM_ARRAY_TASK_ID mod N, N from --shards, the ensemble's ensemble.json or
+    /// SLURM_ARRAY_TASK_COUNT; else all).
+    #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// The ensemble's shard count N, for Slurm array tasks (fixed by the ensemble's first
+    /// sharded run and stored in ensemble.json; resubmitted indices keep it).
+    #[arg(long, value_name = "N")]
+    shards: Option<u64>,
     /// Experiments run in parallel (default: the number of cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -41,17 +47,9 @@ pub struct EnsembleArgs {
 }
 
 fn shard_from(a: &EnsembleArgs) -> Result<Shard> {
-    if let Some(s) = &a.shard {
-        return Shard::parse(s).map_err(anyhow::Error::msg);
-    }
-    match (
-        std::env::var("SLURM_ARRAY_TASK_ID"),
-        std::env::var("SLURM_ARRAY_TASK_COUNT"),
-    ) {
-        (Ok(k), Ok(n)) => Shard::parse(&format!("{k}/{n}"))
-            .map_err(|e| anyhow::anyhow!("from SLURM_ARRAY_TASK_ID/COUNT: {e}")),
-        _ => Ok(Shard { k: 0, n: 1 }),
-    }
+    let array = SlurmArray::from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?;
+    let stored = mesogeo::ensemble::stored_shards(&a.out)?;
+    shard::resolve(a.shard.as_deref(), a.shards, stored, array.as_ref()).map_err(anyhow::Error::msg)
 }
 
 pub fn ensemble(a: EnsembleArgs) -> Result<()> {
@@ -68,9 +66,7 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
     if threads == 0 {
         bail!("--threads = 0 is out of range: allowed at least 1");
     }
-    let mine = (0..a.experiments)
-        .filter(|i| i % shard.n == shard.k)
-        .count() as u64;
+    let mine = (0..a.experiments).filter(|&i| shard.contains(i)).count() as u64;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(mine);
         b.set_style(

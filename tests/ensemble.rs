@@ -259,3 +259,58 @@ fn readers_skip_the_hidden_folders_of_parts_in_flight() {
         "{report}"
     );
 }
+
+/// Runs the ensemble as Slurm array task `id` of `min..=max` (step `step`, `count` tasks).
+fn slurm_task(
+    s: &str,
+    out: &Path,
+    (id, count, min, max, step): (u64, u64, u64, u64, u64),
+) -> std::process::Output {
+    bin()
+        .args(["ensemble", s, "--experiments", "6", "--out"])
+        .arg(out)
+        .env("SLURM_ARRAY_TASK_ID", id.to_string())
+        .env("SLURM_ARRAY_TASK_COUNT", count.to_string())
+        .env("SLURM_ARRAY_TASK_MIN", min.to_string())
+        .env("SLURM_ARRAY_TASK_MAX", max.to_string())
+        .env("SLURM_ARRAY_TASK_STEP", step.to_string())
+        .output()
+        .expect("runs")
+}
+
+/// A 1-based array covers every experiment; one index resubmitted alone keeps the
+/// ensemble's shard count and redoes only its shard; a stepped array that would run one
+/// shard twice is refused before any work.
+#[test]
+fn slurm_arrays_as_users_write_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let s = scene.display().to_string();
+    let out = tmp.path().join("one_based");
+    for id in 1..=3 {
+        let o = slurm_task(&s, &out, (id, 3, 1, 3, 1));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let all: Vec<String> = (0..6).map(|i| format!("e{i:06}")).collect();
+    assert_eq!(parts(&out), all);
+    let meta = std::fs::read_to_string(out.join("ensemble.json")).unwrap();
+    assert!(meta.contains("\"shards\":3"), "{meta}");
+    // `sbatch --array=2`: Slurm says one task; the shard stays 2 of 3 (e2 and e5).
+    std::fs::remove_dir_all(out.join("parts/e000005")).unwrap();
+    let o = slurm_task(&s, &out, (2, 1, 2, 2, 1));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("shard 2/3: 1 run, 1 already complete"),
+        "{text}"
+    );
+    assert_eq!(parts(&out), all);
+    // Tasks 0 and 2 of a stepped array over 2 shards would share shard 0.
+    let fresh = tmp.path().join("stepped");
+    let o = slurm_task(&s, &fresh, (0, 2, 0, 2, 2));
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("tasks 0 and 2 the same shard 0"), "{err}");
+    assert!(!fresh.exists(), "refused before any work");
+}

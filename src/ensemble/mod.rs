@@ -19,10 +19,12 @@
 //! result does not depend on threads, shards or resumption.
 
 pub mod claim;
+pub mod shard;
 
 use std::path::{Path, PathBuf};
 
 use self::claim::Claim;
+pub use self::shard::Shard;
 use crate::SceneConfig;
 
 use crate::{ExperimentError, Start, run_experiment_from, write_experiment, write_last_state};
@@ -45,33 +47,6 @@ pub fn experiment_seed(base: u64, i: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     (z ^ (z >> 31)) >> 1
-}
-
-/// Which experiments a shard runs: those with i mod n == k.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    pub k: u64,
-    pub n: u64,
-}
-
-impl Shard {
-    pub fn parse(s: &str) -> Result<Self, String> {
-        let (k, n) = s
-            .split_once('/')
-            .ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 0/4"))?;
-        let k: u64 = k
-            .trim()
-            .parse()
-            .map_err(|_| format!("--shard {s}: K is not a number"))?;
-        let n: u64 = n
-            .trim()
-            .parse()
-            .map_err(|_| format!("--shard {s}: N is not a number"))?;
-        if n == 0 || k >= n {
-            return Err(format!("--shard {s}: allowed 0 <= K < N"));
-        }
-        Ok(Self { k, n })
-    }
 }
 
 /// What happened to one experiment.
@@ -103,7 +78,12 @@ pub fn part_dir(dir: &Path, i: u64) -> PathBuf {
 /// Prepares `dir` for `cfg`: stores the scene, or checks that the stored one is the same.
 /// Safe when several processes prepare one folder at once: the scene is stored with a
 /// no-replace link, so the first process's scene is the folder's and the others compare.
-pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), EnsembleError> {
+pub fn prepare(
+    dir: &Path,
+    cfg: &SceneConfig,
+    experiments: u64,
+    shard: Shard,
+) -> Result<(), EnsembleError> {
     std::fs::create_dir_all(dir.join("parts")).map_err(|e| io(dir, e))?;
     let scene_path = dir.join("scene.toml");
     let text = cfg.to_toml().map_err(|e| io(&scene_path, e))?;
@@ -124,14 +104,41 @@ pub fn prepare(dir: &Path, cfg: &SceneConfig, experiments: u64) -> Result<(), En
             dir: dir.display().to_string(),
         });
     }
-    let meta = serde_json::json!({
+    // The shard count is the ensemble's from its first sharded run on (`shard`).
+    let stored = stored_shards(dir)?;
+    if let Some(n) = stored
+        && shard.n > 1
+        && shard.n != n
+    {
+        return Err(EnsembleError::Io(format!(
+            "{}: the ensemble has {n} shards (ensemble.json), not {}",
+            dir.display(),
+            shard.n
+        )));
+    }
+    let mut meta = serde_json::json!({
         "mesogeo_version": env!("CARGO_PKG_VERSION"),
         "experiments": experiments,
     });
+    if let Some(n) = stored.or((shard.n > 1).then_some(shard.n)) {
+        meta["shards"] = n.into();
+    }
     geo_io::write_text_atomic(&dir.join("ensemble.json"), &meta.to_string())
         .map_err(|e| io(dir, e))?;
     claim::sweep_abandoned(dir).map_err(|e| io(&dir.join("parts"), e))?;
     Ok(())
+}
+
+/// The shard count stored in `dir/ensemble.json` by the ensemble's first sharded run.
+pub fn stored_shards(dir: &Path) -> Result<Option<u64>, EnsembleError> {
+    let p = dir.join("ensemble.json");
+    let text = match std::fs::read_to_string(&p) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(io(&p, e)),
+    };
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| io(&p, e))?;
+    Ok(v.get("shards").and_then(serde_json::Value::as_u64))
 }
 
 /// Runs (or skips, when complete) experiment `i` into its part folder, if no other process
@@ -262,10 +269,8 @@ pub fn run_ensemble(
     opts: &Options,
     progress: &(dyn Fn(u64, &Outcome) + Sync),
 ) -> Result<Vec<(u64, Outcome)>, EnsembleError> {
-    prepare(dir, cfg, experiments)?;
-    let ids: Vec<u64> = (0..experiments)
-        .filter(|i| i % shard.n == shard.k)
-        .collect();
+    prepare(dir, cfg, experiments, shard)?;
+    let ids: Vec<u64> = (0..experiments).filter(|&i| shard.contains(i)).collect();
     let workers = rayon::current_num_threads().clamp(1, ids.len().max(1));
     let done = std::sync::Mutex::new(Vec::with_capacity(ids.len()));
     let deferred = std::sync::Mutex::new(Vec::new());
