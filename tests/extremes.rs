@@ -114,31 +114,34 @@ fn dem_near_the_critical_step_is_caught() {
     }
 }
 
-/// Every DEM preset pours and settles over the whole restitution range: the dashpot
-/// shrinks the stable step (to 0.41 of the undamped one at e = 0), and the step follows.
+/// Every preset of both backends pours and settles over the whole restitution range: on
+/// the DEM the dashpot shrinks the stable step (to 0.41 of the undamped one at e = 0), and
+/// the step follows.
 #[test]
-fn dem_presets_are_stable_from_restitution_0_to_1() {
-    for preset in ["fast", "balanced", "accurate"] {
-        for e in [0.0, 0.1, 0.5, 1.0] {
-            let cfg = small_scene(
-                60,
-                0.08,
-                &[
-                    "backend.kind=\"dem\"",
-                    &format!("backend.preset=\"{preset}\""),
-                    "particles.youngs_modulus=1e7",
-                    &format!("particles.restitution={e}"),
-                ],
-            );
-            let out = pour(&cfg, 1, &mut no_progress())
-                .unwrap_or_else(|err| panic!("{preset}, e = {e}: {err}"));
-            let s = &out.snapshot;
-            assert!(s.is_finite(), "{preset}, e = {e}");
-            let r = s.floor_reaction() / s.weight();
-            assert!(
-                (r - 1.0).abs() < 0.01,
-                "{preset}, e = {e}: floor / weight {r}"
-            );
+fn every_preset_is_stable_from_restitution_0_to_1() {
+    for kind in ["rapier", "dem"] {
+        for preset in ["fast", "balanced", "accurate"] {
+            for e in [0.0, 0.1, 0.5, 1.0] {
+                let mut sets = vec![
+                    format!("backend.kind=\"{kind}\""),
+                    format!("backend.preset=\"{preset}\""),
+                    format!("particles.restitution={e}"),
+                ];
+                if kind == "dem" {
+                    sets.push("particles.youngs_modulus=1e7".into());
+                }
+                let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
+                let cfg = small_scene(60, 0.08, &refs);
+                let out = pour(&cfg, 1, &mut no_progress())
+                    .unwrap_or_else(|err| panic!("{kind} {preset}, e = {e}: {err}"));
+                let s = &out.snapshot;
+                assert!(s.is_finite(), "{kind} {preset}, e = {e}");
+                let r = s.floor_reaction() / s.weight();
+                assert!(
+                    (r - 1.0).abs() < 0.01,
+                    "{kind} {preset}, e = {e}: floor / weight {r}"
+                );
+            }
         }
     }
 }
