@@ -43,14 +43,7 @@ fn finish(c: Child) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).expect("one JSON object")
 }
 
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir.join("parts"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use common::part_entries as entries;
 
 /// The clean run every scenario is compared with.
 fn reference(tmp: &Path, scene: &str) -> PathBuf {

@@ -32,14 +32,7 @@ fn read(p: &Path) -> DataFrame {
         .unwrap()
 }
 
-fn parts(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir.join("parts"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use common::part_entries as parts;
 
 #[test]
 fn shards_together_give_exactly_the_unsharded_result() {

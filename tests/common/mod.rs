@@ -83,3 +83,18 @@ pub fn strings(df: &polars::prelude::DataFrame, name: &str) -> Vec<String> {
         .map(|v| v.unwrap_or("").to_string())
         .collect()
 }
+
+/// Every entry of an ensemble folder's `parts/`, hidden ones included, sorted.
+pub fn part_entries(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir.join("parts"))
+        .expect("a parts/ folder")
+        .map(|e| {
+            e.expect("an entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    v.sort();
+    v
+}
