@@ -59,7 +59,8 @@ pub fn run(a: CompareArgs) -> Result<()> {
             level: 0.95,
         },
     )?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| crate::exit::Writing(a.out.display().to_string()))?;
     let write = |df: &mut polars::prelude::DataFrame, name: &str| {
         mesogeo::geo_io::write_parquet_atomic(df, &a.out.join(name))
     };

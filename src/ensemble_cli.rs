@@ -151,11 +151,11 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
         );
     }
     if !failed.is_empty() {
-        bail!(
-            "{} experiments failed (reasons in {}); rerun to retry them",
-            failed.len(),
-            a.out.join("failed").display()
-        );
+        return Err(crate::exit::ExperimentsFailed {
+            failed: failed.len(),
+            dir: a.out.join("failed").display().to_string(),
+        }
+        .into());
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use mesogeo::SceneConfig;
 
 mod compare_cli;
 mod ensemble_cli;
+mod exit;
 mod progress;
 mod stats_cli;
 use progress::Reporter;
@@ -133,7 +134,7 @@ fn bench(a: BenchArgs) -> Result<()> {
             eprintln!("mesogeo: bench tradeoff: {b} / {p}, seed {s}");
         })?;
     let mut df = mesogeo::tradeoff::frame(&rows)?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out).with_context(|| exit::Writing(a.out.display().to_string()))?;
     mesogeo::geo_io::write_parquet_atomic(&mut df, &a.out.join("tradeoff.parquet"))?;
     let figures = mesogeo::tradeoff::pareto_figures(&rows, &a.out)?;
     if a.json {
@@ -253,8 +254,19 @@ fn main() -> ExitCode {
                 .collect();
             let first = head.join(" ");
             let first = first.trim_start_matches("error: ");
-            eprintln!("mesogeo: error: {first} (see --help)");
-            return ExitCode::from(2);
+            // clap's suggestion ("tip: a similar argument exists: '--seed'") is worth keeping.
+            let tips: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| l.starts_with("tip:"))
+                .collect();
+            let tip = if tips.is_empty() {
+                String::new()
+            } else {
+                format!("; {}", tips.join("; "))
+            };
+            eprintln!("mesogeo: error: {first}{tip} (see --help)");
+            return ExitCode::from(exit::USAGE);
         }
     };
     let res = match cli.verb {
@@ -271,11 +283,27 @@ fn main() -> ExitCode {
     match res {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-            eprintln!("mesogeo: error: {}", chain.join(": "));
-            ExitCode::from(2)
+            eprintln!("mesogeo: error: {}", one_line(&e));
+            ExitCode::from(exit::code(&e))
         }
     }
+}
+
+/// The error's chain on one line, each cause once: an I/O error's text is already in the
+/// message of the error that carries it.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for c in e.chain() {
+        let t = c.to_string();
+        if out.contains(&t) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&t);
+    }
+    out.replace('\n', " ")
 }
 
 fn run(a: RunArgs) -> Result<()> {
@@ -302,7 +330,7 @@ fn run(a: RunArgs) -> Result<()> {
             if let (true, Some(l)) = (a.keep_failed, &last) {
                 let dir = a.out.join("unsettled");
                 mesogeo::write_last_state(&dir, 0, l, &err.to_string())
-                    .with_context(|| format!("writing {}", dir.display()))?;
+                    .with_context(|| exit::Writing(dir.display().to_string()))?;
                 if a.vtk {
                     write_vtk(&dir, &l.snapshot.disks, &l.snapshot.contacts, None)?;
                 }
@@ -315,7 +343,7 @@ fn run(a: RunArgs) -> Result<()> {
         }
     };
     mesogeo::write_experiment(&a.out, &cfg, &e)
-        .with_context(|| format!("writing {}", a.out.display()))?;
+        .with_context(|| exit::Writing(a.out.display().to_string()))?;
     if a.vtk {
         let snap = &e.outcome.snapshot;
         write_vtk(&a.out, &snap.disks, &snap.contacts, Some(&e.stresses))?;

@@ -978,3 +978,75 @@ fn a_stored_scene_reproduces_its_run() {
         "{err}"
     );
 }
+
+/// Each kind of failure has its own exit code (README: usage 2, bad input 3, a physics
+/// outcome 4, output 5) and one line naming its cause once: an override's error names the
+/// override, clap's suggestion is kept, an OS error is not repeated, no Rust type leaks.
+#[test]
+fn exit_codes_tell_failures_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let out = tmp.path().join("out");
+    let o = out.to_str().unwrap();
+    let blocker = tmp.path().join("a_file");
+    std::fs::write(&blocker, "").unwrap();
+    let under_file = blocker.join("out").display().to_string();
+    let cases: &[(&[&str], i32, &str)] = &[
+        (&["run", &scene, "--out", o, "--sed", "3"], 2, "'--seed'"),
+        (&["run", &scene], 2, "--out"),
+        (
+            &[
+                "run",
+                &scene,
+                "--out",
+                o,
+                "--set",
+                "particles.count=\"many\"",
+            ],
+            3,
+            "--set particles.count=\"many\": invalid type",
+        ),
+        (
+            &["run", &scene, "--out", o, "--set", "particles=3"],
+            3,
+            "expected a table",
+        ),
+        (&["run", "/no/such.toml", "--out", o], 3, "/no/such.toml"),
+        (&["analyze", "/no/such/folder"], 3, "/no/such/folder"),
+        (
+            &[
+                "run",
+                &scene,
+                "--out",
+                o,
+                "--set",
+                "settle.max_sim_time=0.05",
+            ],
+            4,
+            "did not settle",
+        ),
+        (
+            &[
+                "run",
+                &scene,
+                "--out",
+                o,
+                "--set",
+                "particles.youngs_modulus=1e3",
+            ],
+            4,
+            "unphysical",
+        ),
+        (&["run", &scene, "--out", &under_file], 5, "writing"),
+    ];
+    for (args, code, needle) in cases {
+        let r = mesogeo(args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(*code), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains("struct "), "{args:?}: {err}");
+        let os = "(os error";
+        assert!(err.matches(os).count() <= 1, "{args:?}: {err}");
+    }
+}

@@ -12,7 +12,7 @@ mod stress;
 
 use serde::{Deserialize, Serialize};
 
-use geo_sim::config::{one_line, parse_document, read_scene_text};
+use geo_sim::config::{blame_override, one_line, parse_document, read_scene_text};
 use geo_sim::{ConfigError, SimConfig};
 
 pub use output::{OutputConfig, Table};
@@ -86,10 +86,10 @@ impl SceneConfig {
                 ours.insert(k.to_string(), v);
             }
         }
-        let sim = SimConfig::from_table(doc, origin)?;
+        let sim = SimConfig::from_table(doc, origin).map_err(|e| blame_override(e, overrides))?;
         let s: Sections = toml::Value::Table(ours)
             .try_into()
-            .map_err(|e: toml::de::Error| parse_err(&e))?;
+            .map_err(|e: toml::de::Error| blame_override(parse_err(&e), overrides))?;
         let cfg = Self {
             sim,
             control_points: s.control_points,

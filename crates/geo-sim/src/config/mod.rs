@@ -111,6 +111,7 @@ impl SimConfig {
         overrides: &[String],
     ) -> Result<Self, ConfigError> {
         Self::from_table(parse_document(text, origin, overrides)?, origin)
+            .map_err(|e| blame_override(e, overrides))
     }
 
     /// Types and validates a parsed (and overridden) document; `origin` names it in errors.
@@ -141,7 +142,58 @@ impl SimConfig {
 
 /// Folds a multi-line parser message into one line.
 pub fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+    let s = s.split_whitespace().collect::<Vec<_>>().join(" ");
+    without_type_names(&s)
+}
+
+/// serde names the Rust type it expected (`expected struct Particles`): a scene's author
+/// knows tables and values, not our types.
+fn without_type_names(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s;
+    while let Some(at) = ["struct ", "enum "]
+        .iter()
+        .filter_map(|w| rest.find(&format!("expected {w}")).map(|i| (i, w.len())))
+        .min()
+    {
+        let (i, word) = at;
+        out.push_str(&rest[..i]);
+        let after = &rest[i + "expected ".len() + word..];
+        let name_len = after
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(after.len());
+        out.push_str(if word == "struct ".len() {
+            "expected a table"
+        } else {
+            "expected one of the allowed names"
+        });
+        rest = &after[name_len..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A parse error in a key an override set is that override's, not the scene file's: serde
+/// ends its message with "in `KEY`", and `--set KEY=...` (or a key below it) gave it.
+pub fn blame_override(e: ConfigError, overrides: &[String]) -> ConfigError {
+    let ConfigError::Parse { message, .. } = &e else {
+        return e;
+    };
+    let Some(start) = message.rfind(" in `") else {
+        return e;
+    };
+    let key = message[start + 5..].trim_end_matches('`');
+    let hit = overrides.iter().find(|o| {
+        let k = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        k == key || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}."))
+    });
+    match hit {
+        Some(arg) => ConfigError::Override {
+            arg: arg.clone(),
+            message: message[..start].to_string(),
+        },
+        None => e,
+    }
 }
 
 /// The error of a value out of its range, naming the field and what is allowed.
