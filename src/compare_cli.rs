@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use mesogeo::analysis::compare::{Ensemble, compare, figures, markdown, stats_frame, tests_frame};
 use mesogeo::geo_stats::cluster::Resampling;
 
@@ -32,7 +32,7 @@ pub struct CompareArgs {
 
 pub fn run(a: CompareArgs) -> Result<()> {
     if a.reps == 0 {
-        bail!("--reps = 0 is out of range: allowed at least 1");
+        crate::exit::bad_input!("--reps = 0 is out of range: allowed at least 1");
     }
     let ens = a
         .dirs
@@ -41,7 +41,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let reference = match a.reference {
         Some(r) if r < ens.len() => r,
-        Some(r) => bail!(
+        Some(r) => crate::exit::bad_input!(
             "--reference = {r} is out of range: allowed 0 to {}",
             ens.len() - 1
         ),

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use mesogeo::ensemble::shard::{self, SlurmArray};
 use mesogeo::ensemble::{Outcome, Shard, run_ensemble};
 
@@ -47,14 +47,16 @@ pub struct EnsembleArgs {
 }
 
 fn shard_from(a: &EnsembleArgs) -> Result<Shard> {
-    let array = SlurmArray::from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?;
+    let array = SlurmArray::from_env(|k| std::env::var(k).ok())
+        .map_err(|e| anyhow::Error::new(crate::exit::BadInput(e)))?;
     let stored = mesogeo::ensemble::stored_shards(&a.out)?;
-    shard::resolve(a.shard.as_deref(), a.shards, stored, array.as_ref()).map_err(anyhow::Error::msg)
+    shard::resolve(a.shard.as_deref(), a.shards, stored, array.as_ref())
+        .map_err(|e| anyhow::Error::new(crate::exit::BadInput(e)))
 }
 
 pub fn ensemble(a: EnsembleArgs) -> Result<()> {
     if a.experiments == 0 {
-        bail!("--experiments = 0 is out of range: allowed at least 1");
+        crate::exit::bad_input!("--experiments = 0 is out of range: allowed at least 1");
     }
     let cfg = a.scene_args.load(&a.scene)?;
     let shard = shard_from(&a)?;
@@ -64,7 +66,7 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
             .unwrap_or(1)
     });
     if threads == 0 {
-        bail!("--threads = 0 is out of range: allowed at least 1");
+        crate::exit::bad_input!("--threads = 0 is out of range: allowed at least 1");
     }
     let mine = (0..a.experiments).filter(|&i| shard.contains(i)).count() as u64;
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -114,7 +116,7 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
     if let Some(beds) = &opts.from
         && !beds.join("parts").is_dir()
     {
-        bail!(
+        crate::exit::bad_input!(
             "--from {}: no parts/ folder (an ensemble folder of beds is needed)",
             beds.display()
         );

@@ -89,6 +89,12 @@ fn kind(c: &(dyn std::error::Error + 'static)) -> Option<u8> {
     if c.downcast_ref::<ExperimentsFailed>().is_some() {
         return Some(PHYSICS);
     }
+    if c.downcast_ref::<BadInput>().is_some() {
+        return Some(INPUT);
+    }
+    if c.downcast_ref::<Usage>().is_some() {
+        return Some(USAGE);
+    }
     if let Some(e) = c.downcast_ref::<std::io::Error>() {
         return Some(io_kind(e.kind()));
     }
@@ -122,3 +128,29 @@ fn io_kind(k: std::io::ErrorKind) -> u8 {
         _ => OUTPUT,
     }
 }
+
+/// A value given on the command line that is out of range (exit 3).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// Arguments that do not go together, or one that another needs (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Usage(pub String);
+
+/// Returns a [`BadInput`] error from the enclosing function.
+macro_rules! bad_input {
+    ($($t:tt)*) => {
+        return Err(anyhow::Error::new($crate::exit::BadInput(format!($($t)*))))
+    };
+}
+
+/// Returns a [`Usage`] error from the enclosing function.
+macro_rules! usage {
+    ($($t:tt)*) => {
+        return Err(anyhow::Error::new($crate::exit::Usage(format!($($t)*))))
+    };
+}
+
+pub(crate) use {bad_input, usage};

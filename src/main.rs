@@ -12,6 +12,7 @@ mod ensemble_cli;
 mod exit;
 mod progress;
 mod stats_cli;
+mod values;
 use progress::Reporter;
 
 #[derive(Parser)]
@@ -27,8 +28,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Verb {
-    /// Pour and settle one experiment; write its Parquet files (particles, contacts, stress,
-    /// samples, profile, summary) and scene.toml into --out.
+    /// Pour and settle one experiment (with a footing: then load it); write its Parquet
+    /// tables (particles, contacts, stress, samples, profile, summary, bed, bed_springs;
+    /// with a footing also control and footing; `[output] tables` chooses) and scene.toml
+    /// into --out.
     Run(RunArgs),
     /// Run M experiments of a scene in parallel into a resumable folder (--shard K/N).
     Ensemble(ensemble_cli::EnsembleArgs),
@@ -39,7 +42,7 @@ enum Verb {
     Reliability(stats_cli::ReliabilityArgs),
     /// Benchmarks: `mesogeo bench tradeoff` measures the speed/accuracy trade.
     Bench(BenchArgs),
-    /// Write a run folder's packing as VTK files for ParaView.
+    /// Write a run folder's packing as VTK files for ParaView (disks.vtp, contacts.vtp).
     Export(ExportArgs),
     /// Fit a distribution to a Parquet column and test the fit.
     Fit(stats_cli::FitArgs),
@@ -81,8 +84,9 @@ struct RunArgs {
 
 #[derive(clap::Args)]
 struct BenchArgs {
-    /// What to measure: tradeoff.
-    what: String,
+    /// What to measure.
+    #[arg(value_enum)]
+    what: values::BenchTarget,
     /// A small scene (200 disks, two seeds, E = 1e8 Pa for the DEM): a few minutes.
     #[arg(long)]
     quick: bool,
@@ -99,6 +103,7 @@ struct BenchArgs {
     /// Override any scene value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Print the rows and the figure list as one JSON object on stdout.
     #[arg(long)]
     json: bool,
 }
@@ -106,9 +111,7 @@ struct BenchArgs {
 const CASE1: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 
 fn bench(a: BenchArgs) -> Result<()> {
-    if a.what != "tradeoff" {
-        anyhow::bail!("bench {:?}: allowed tradeoff", a.what);
-    }
+    let values::BenchTarget::Tradeoff = a.what;
     let mut sets: Vec<String> = if a.quick {
         vec![
             "particles.count=200".into(),
@@ -161,15 +164,14 @@ fn bench(a: BenchArgs) -> Result<()> {
 struct ExportArgs {
     /// A run folder (or an ensemble part) holding particles/contacts/stress.parquet.
     dir: PathBuf,
-    /// Write disks.vtp and contacts.vtp into the folder.
+    /// Write VTK PolyData (disks.vtp, contacts.vtp): the default and only format, accepted
+    /// for scripts that name it.
     #[arg(long)]
     vtk: bool,
 }
 
 fn export(a: ExportArgs) -> Result<()> {
-    if !a.vtk {
-        anyhow::bail!("export needs a format: --vtk");
-    }
+    let _vtk_is_the_format = a.vtk;
     let (disks, contacts, stresses) = mesogeo::geo_io::read_run(&a.dir)?;
     write_vtk(&a.dir, &disks, &contacts, stresses.as_deref())?;
     println!(
@@ -195,12 +197,12 @@ fn write_vtk(
 /// How a scene file is read: the overrides every simulating verb takes.
 #[derive(clap::Args)]
 pub struct SceneArgs {
-    /// Backend: rapier or dem (same as --set backend.kind=...).
-    #[arg(long)]
-    backend: Option<String>,
-    /// Fidelity preset: fast, balanced, accurate (same as --set backend.preset=...).
-    #[arg(long)]
-    preset: Option<String>,
+    /// Backend (same as --set backend.kind=...).
+    #[arg(long, value_enum)]
+    backend: Option<values::BackendArg>,
+    /// Fidelity preset (same as --set backend.preset=...).
+    #[arg(long, value_enum)]
+    preset: Option<values::PresetArg>,
     /// Override any scene value: --set particles.count=500 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
@@ -211,10 +213,10 @@ impl SceneArgs {
     pub fn load(&self, path: &std::path::Path) -> Result<SceneConfig> {
         let mut sets = Vec::new();
         if let Some(b) = &self.backend {
-            sets.push(format!("backend.kind=\"{b}\""));
+            sets.push(format!("backend.kind=\"{}\"", values::name(b)));
         }
         if let Some(p) = &self.preset {
-            sets.push(format!("backend.preset=\"{p}\""));
+            sets.push(format!("backend.preset=\"{}\"", values::name(p)));
         }
         sets.extend(self.sets.iter().cloned());
         let cfg = SceneConfig::load(path, &sets)?;
@@ -315,7 +317,9 @@ fn run(a: RunArgs) -> Result<()> {
     };
     let seed = start.seed_or(a.seed.unwrap_or(cfg.scene.seed));
     if let Some(s) = a.seed.filter(|&s| s != seed) {
-        anyhow::bail!("--seed {s} with --from: the bed was poured with seed {seed}; drop --seed");
+        crate::exit::usage!(
+            "--seed {s} with --from: the bed was poured with seed {seed}; drop --seed"
+        );
     }
     let mut cfg = cfg;
     cfg.scene.seed = seed;

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use mesogeo::geo_stats::fit::{Family, FitOptions, fit_report};
 use mesogeo::geo_stats::{reliability, theory};
 use polars::prelude::BooleanChunked;
@@ -22,12 +22,14 @@ pub struct TheoryArgs {
     /// At-rest coefficient K0.
     #[arg(long, allow_hyphen_values = true)]
     k0: f64,
-    /// Horizontal position from the strip's centre, m.
+    /// Horizontal position from the strip's centre, m (needed with --pressure: gravity
+    /// alone does not vary along x).
     #[arg(long, allow_hyphen_values = true)]
-    x: f64,
+    x: Option<f64>,
     /// Depth below the surface, m.
     #[arg(long, allow_hyphen_values = true)]
     depth: f64,
+    /// Print the stresses as one JSON object on stdout.
     #[arg(long)]
     json: bool,
 }
@@ -36,7 +38,7 @@ fn need(name: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
     if v.is_finite() && ok {
         Ok(())
     } else {
-        bail!("--{name} = {v} is out of range: allowed {allowed}")
+        crate::exit::bad_input!("--{name} = {v} is out of range: allowed {allowed}")
     }
 }
 
@@ -44,19 +46,40 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
     need("gamma", a.gamma, a.gamma >= 0.0, ">= 0 N/m^3")?;
     need("k0", a.k0, a.k0 >= 0.0, ">= 0")?;
     need("depth", a.depth, a.depth >= 0.0, ">= 0 m")?;
-    need("x", a.x, true, "a finite position in m")?;
+    if let Some(x) = a.x {
+        need("x", x, true, "a finite position in m")?;
+    }
     let s = match a.pressure {
         None => theory::gravity(a.gamma, a.depth, a.k0),
         Some(p) => {
             need("pressure", p, p >= 0.0, ">= 0 Pa")?;
             let Some(w) = a.load_width else {
-                bail!("--pressure needs --load-width (the strip width 2a, m)");
+                crate::exit::usage!("--pressure needs --load-width (the strip width 2a, m)");
             };
             need("load-width", w, w > 0.0, "> 0 m")?;
-            theory::gravity_and_strip(a.gamma, a.k0, p, w, a.x, a.depth)
+            let Some(x) = a.x else {
+                crate::exit::usage!(
+                    "--pressure needs --x (the position from the strip's centre, m)"
+                );
+            };
+            theory::gravity_and_strip(a.gamma, a.k0, p, w, x, a.depth)
         }
     };
     let pr = s.principal();
+    // -0.0 is 0.
+    let (s, pr) = (
+        theory::Stress2 {
+            sxx: s.sxx + 0.0,
+            szz: s.szz + 0.0,
+            sxz: s.sxz + 0.0,
+        },
+        theory::Principal {
+            s1: pr.s1 + 0.0,
+            s3: pr.s3 + 0.0,
+            shear_ratio: pr.shear_ratio + 0.0,
+            rotation_deg: pr.rotation_deg + 0.0,
+        },
+    );
     if a.json {
         println!(
             "{}",
@@ -87,6 +110,7 @@ pub struct ReliabilityArgs {
     /// Probability q: prints the excess e exceeded with probability q.
     #[arg(long)]
     probability: Option<f64>,
+    /// Print the result as one JSON object on stdout.
     #[arg(long)]
     json: bool,
 }
@@ -113,7 +137,7 @@ pub fn reliability(a: ReliabilityArgs) -> Result<()> {
                 );
             }
         }
-        _ => bail!("give one of --exceed E or --probability Q"),
+        _ => crate::exit::usage!("give one of --exceed E or --probability Q"),
     }
     Ok(())
 }
@@ -125,9 +149,9 @@ pub struct FitArgs {
     /// The column to fit, e.g. szz.
     #[arg(long)]
     column: String,
-    /// exponential | normal | laplace | k0ratio.
-    #[arg(long)]
-    dist: String,
+    /// The law to fit.
+    #[arg(long, value_enum)]
+    dist: crate::values::DistArg,
     /// Keep only the rows whose `point` column equals this name.
     #[arg(long)]
     point: Option<String>,
@@ -140,16 +164,17 @@ pub struct FitArgs {
     /// Confidence level of the mean's interval.
     #[arg(long, default_value_t = 0.95)]
     level: f64,
+    /// Print the fit as one JSON object on stdout (else a table).
     #[arg(long)]
     json: bool,
 }
 
 pub fn fit(a: FitArgs) -> Result<()> {
-    let Some(family) = Family::parse(&a.dist) else {
-        bail!(
-            "--dist {:?} is not a distribution: allowed exponential, normal, laplace, k0ratio",
-            a.dist
-        );
+    let family = match a.dist {
+        crate::values::DistArg::Exponential => Family::Exponential,
+        crate::values::DistArg::Normal => Family::Normal,
+        crate::values::DistArg::Laplace => Family::Laplace,
+        crate::values::DistArg::K0ratio => Family::K0Ratio,
     };
     let path = a.file.display().to_string();
     let mut df = mesogeo::geo_io::read_parquet(&a.file)?;
@@ -163,7 +188,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
         let mask: BooleanChunked = pts.iter().map(|p| p == Some(point.as_str())).collect();
         df = df.filter(&mask).context("filtering rows")?;
         if df.height() == 0 {
-            bail!("{path}: no row with point = {point:?}");
+            crate::exit::bad_input!("{path}: no row with point = {point:?}");
         }
     }
     let x = mesogeo::geo_io::column_f64(&df, &a.column, &a.file)?;
@@ -197,9 +222,69 @@ pub fn fit(a: FitArgs) -> Result<()> {
     });
     if a.json {
         println!("{v}");
-    } else {
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
     }
+    let g = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.4e}")
+        } else {
+            "-".into()
+        }
+    };
+    let p = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.3}")
+        } else {
+            "-".into()
+        }
+    };
+    let param_text = params
+        .as_object()
+        .map(|o| {
+            o.iter()
+                .map(|(k, x)| format!("{k} = {}", x.as_f64().map_or("-".into(), g)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default();
+    println!(
+        "{path}, column {}: n = {}, {} law: {param_text}
+         mean {} [{}, {}] ({:.0} % interval), median {}
+         log-likelihood {:.4}, AIC {:.4}
+         {:<18} {:>10} {:>10}
+         {:<18} {:>10} {:>10}
+         {:<18} {:>10} {:>10}
+         {:<18} {:>10} {:>10}",
+        a.column,
+        r.n,
+        family.name(),
+        g(r.mean),
+        g(r.mean_ci.0),
+        g(r.mean_ci.1),
+        100.0 * a.level,
+        g(r.median),
+        r.log_likelihood,
+        r.aic,
+        "test",
+        "statistic",
+        "p-value",
+        "Kolmogorov-Smirnov",
+        format!("{:.4}", r.ks_statistic),
+        p(r.ks_pvalue),
+        "KS (bootstrap)",
+        "",
+        p(r.ks_pvalue_bootstrap),
+        "Anderson-Darling",
+        g(r.ad_statistic),
+        p(r.ad_pvalue_bootstrap),
+    );
+    println!(
+        "{:<18} {:>10} {:>10} ({} dof)",
+        "chi-square",
+        format!("{:.3}", r.chi2_statistic),
+        p(r.chi2_pvalue),
+        r.chi2_dof
+    );
     Ok(())
 }
 
@@ -213,6 +298,7 @@ pub struct AnalyzeArgs {
     /// Parametric-bootstrap replicates for the p-values.
     #[arg(long, default_value_t = 200)]
     bootstrap: usize,
+    /// Print the rows, counts and figure list as one JSON object on stdout.
     #[arg(long)]
     json: bool,
 }

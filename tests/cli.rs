@@ -1050,3 +1050,106 @@ fn exit_codes_tell_failures_apart() {
         assert!(err.matches(os).count() <= 1, "{args:?}: {err}");
     }
 }
+
+/// `--help` lists the possible values of every closed set and has help for every flag; a
+/// value outside a set is refused by name; `fit` prints a table unless `--json`; `theory`
+/// needs `--x` only with a strip load.
+#[test]
+fn help_lists_values_and_every_flag_has_help() {
+    for (verb, values) in [
+        (
+            "run",
+            &["rapier", "dem", "fast", "balanced", "accurate"][..],
+        ),
+        ("ensemble", &["rapier", "dem"][..]),
+        ("fit", &["exponential", "normal", "laplace", "k0ratio"][..]),
+        ("bench", &["tradeoff"][..]),
+    ] {
+        let o = mesogeo(&[verb, "--help"]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        for v in values {
+            assert!(
+                text.contains(&format!("- {v}")),
+                "{verb} --help: {v}\n{text}"
+            );
+        }
+    }
+    for verb in [
+        "run",
+        "ensemble",
+        "theory",
+        "reliability",
+        "bench",
+        "export",
+        "fit",
+        "analyze",
+        "compare",
+    ] {
+        let o = mesogeo(&[verb, "--help"]);
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        // A flag's help follows its name on the same line (clap's short layout) or on the
+        // next, indented deeper (the long layout).
+        let lines: Vec<&str> = text.lines().collect();
+        for (k, l) in lines.iter().enumerate() {
+            let t = l.trim_start();
+            if t.starts_with("--") && !t.starts_with("--help") && l.starts_with("      ") {
+                let same_line = t.split("  ").filter(|w| !w.trim().is_empty()).count() > 1;
+                let next = lines.get(k + 1).copied().unwrap_or("");
+                let below = next.starts_with("          ") && !next.trim().is_empty();
+                assert!(same_line || below, "{verb}: {t} has no help\n{text}");
+            }
+        }
+    }
+    let o = mesogeo(&["run", "x.toml", "--out", "o", "--preset", "turbo"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("possible values: fast, balanced, accurate"),
+        "{err}"
+    );
+    let o = mesogeo(&["theory", "--gamma", "2e4", "--k0", "0.5", "--depth", "0.3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("szz = 6.000000e3") && !text.contains("-0.00"),
+        "{text}"
+    );
+    let o = mesogeo(&[
+        "theory",
+        "--gamma",
+        "2e4",
+        "--k0",
+        "0.5",
+        "--depth",
+        "0.3",
+        "--pressure",
+        "1e3",
+        "--load-width",
+        "0.045",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pressure needs --x"));
+    let tmp = tempfile::tempdir().unwrap();
+    let file = exponential_parquet(tmp.path());
+    let f = file.to_str().unwrap();
+    let o = mesogeo(&[
+        "fit",
+        f,
+        "--column",
+        "szz",
+        "--dist",
+        "exponential",
+        "--bootstrap",
+        "20",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("Kolmogorov-Smirnov") && text.contains("exponential law: mean = "),
+        "{text}"
+    );
+    assert!(
+        serde_json::from_str::<serde_json::Value>(&text).is_err(),
+        "{text}"
+    );
+}

@@ -83,15 +83,9 @@ pub fn unit_weight(porosity: f64, density: f64, g: f64) -> f64 {
 /// `sigma_xz = p / pi (cos^2 theta_2 - cos^2 theta_1)` in the depth-down frame, negated here
 /// for z upward. Verified against numerical integration of [`line_load`] in the tests.
 pub fn strip_load(p: f64, x1: f64, x2: f64, x: f64, depth: f64) -> Stress2 {
-    if depth <= 0.0 {
-        // On the surface: the applied pressure under the strip, nothing outside.
-        let inside = x > x1 && x < x2;
-        return Stress2 {
-            sxx: if inside { p } else { 0.0 },
-            szz: if inside { p } else { 0.0 },
-            sxz: 0.0,
-        };
-    }
+    // On the surface, the limit from below: p under the strip, nothing outside, and at an
+    // edge the half-way values sigma_zz = sigma_xx = p / 2 (theta_k = +-pi/2 or 0).
+    let depth = depth.max(f64::MIN_POSITIVE);
     let t1 = ((x - x1) / depth).atan();
     let t2 = ((x - x2) / depth).atan();
     let k = p / std::f64::consts::PI;
@@ -256,5 +250,26 @@ mod tests {
             assert!((s.szz / (gamma * z) - ratio).abs() < 1e-9);
         }
         assert!(offset_for_ratio(100.0, gamma, p, b, z, 0.5).is_none());
+    }
+}
+
+#[cfg(test)]
+mod surface_tests {
+    use super::*;
+
+    /// At depth 0 the strip's stress is its limit from below: p inside, 0 outside, p / 2 at
+    /// an edge (where 1 um down already gives it to 1e-4).
+    #[test]
+    fn the_surface_is_the_limit_from_below() {
+        let p = 1000.0;
+        let at = |x: f64, z: f64| strip_load(p, -0.02, 0.02, x, z);
+        assert_eq!(at(0.0, 0.0).szz, p);
+        assert_eq!(at(0.0, 0.0).sxx, p);
+        assert_eq!(at(0.05, 0.0).szz, 0.0);
+        let edge = at(0.02, 0.0);
+        assert!((edge.szz - 0.5 * p).abs() < 1e-9, "{edge:?}");
+        assert!((edge.sxx - 0.5 * p).abs() < 1e-9, "{edge:?}");
+        let below = at(0.02, 1e-6);
+        assert!((below.szz - edge.szz).abs() < 0.1, "{below:?}");
     }
 }

@@ -1,0 +1,48 @@
+//! The CLI's closed sets of values, so that `--help` lists them and a typo is refused by
+//! clap with the allowed names (and its closest suggestion).
+
+use clap::ValueEnum;
+
+/// `--backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// rapier2d's impulse solver with Hookean contact tuning: fast, soft contacts.
+    Rapier,
+    /// The explicit Hookean DEM (YADE's leapfrog): the physical stiffness, slower.
+    Dem,
+}
+
+/// `--preset`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// The cheapest settings (docs/backends.md says what they cost in accuracy).
+    Fast,
+    Balanced,
+    /// The most careful settings.
+    Accurate,
+}
+
+/// `fit --dist`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DistArg {
+    /// f(s) = exp(-s / m) / m: the study's law of a normal extensive stress.
+    Exponential,
+    Normal,
+    Laplace,
+    /// f(k) = c / (c + k)^2 (eq. 9): the ratio of two independent exponentials.
+    K0ratio,
+}
+
+/// `bench`'s target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchTarget {
+    /// Speed against accuracy of every backend and preset, with intervals over packings.
+    Tradeoff,
+}
+
+/// The name clap shows and parses (the scene file's spelling).
+pub fn name(v: &impl ValueEnum) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
+}
