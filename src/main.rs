@@ -52,6 +52,27 @@ enum Verb {
     /// statistics per row with experiment-level intervals, differences from a reference,
     /// permutation tests; compare.parquet, compare_tests.parquet, compare.md, figures.
     Compare(compare_cli::CompareArgs),
+    /// Print a completion script for a shell, e.g. `mesogeo completions bash >
+    /// ~/.local/share/bash-completion/completions/mesogeo`.
+    Completions(CompletionsArgs),
+}
+
+#[derive(clap::Args)]
+struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    shell: clap_complete::Shell,
+}
+
+fn completions(a: CompletionsArgs) -> Result<()> {
+    use clap::CommandFactory;
+    clap_complete::generate(
+        a.shell,
+        &mut Cli::command(),
+        "mesogeo",
+        &mut std::io::stdout(),
+    );
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -281,6 +302,7 @@ fn main() -> ExitCode {
         Verb::Bench(a) => bench(a),
         Verb::Analyze(a) => stats_cli::analyze(a),
         Verb::Compare(a) => compare_cli::run(a),
+        Verb::Completions(a) => completions(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -1153,3 +1153,26 @@ fn help_lists_values_and_every_flag_has_help() {
         "{text}"
     );
 }
+
+/// The binary writes completion scripts from its own argument definitions.
+#[test]
+fn completions_are_generated_for_the_shells() {
+    for (shell, mark) in [
+        ("bash", "complete -F _mesogeo"),
+        ("zsh", "#compdef mesogeo"),
+        ("fish", "complete -c mesogeo"),
+    ] {
+        let o = mesogeo(&["completions", shell]);
+        assert!(o.status.success(), "{shell}");
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            text.contains(mark),
+            "{shell}: {}",
+            &text[..text.len().min(300)]
+        );
+        assert!(
+            text.contains("ensemble") && text.contains("--experiments"),
+            "{shell}"
+        );
+    }
+}
