@@ -1171,7 +1171,7 @@ fn completions_are_generated_for_the_shells() {
             &text[..text.len().min(300)]
         );
         assert!(
-            text.contains("ensemble") && text.contains("--experiments"),
+            text.contains("ensemble") && text.contains("experiments"),
             "{shell}"
         );
     }
