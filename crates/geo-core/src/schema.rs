@@ -2,6 +2,10 @@
 //! defined once. Writers build their frames from it (`geo_io` refuses a frame that differs),
 //! readers name columns through it, and the output-format document is tested against it.
 
+/// The version of these tables' layout, stored in every file's key-value metadata
+/// (`mesogeo:schema_version`): raised when a column is renamed, removed or changes unit.
+pub const SCHEMA_VERSION: &str = "1";
+
 /// The dtype of a column.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dtype {
@@ -266,4 +270,23 @@ table! {
         THEORY_S = "theory_s": F64, "-";
         THEORY_ROTATION = "theory_rotation": F64, "deg";
     }
+}
+
+/// Every table of a run folder.
+pub const TABLES: [Table; 10] = [
+    particles::TABLE,
+    contacts::TABLE,
+    stress::TABLE,
+    samples::TABLE,
+    profile::TABLE,
+    control::TABLE,
+    footing::TABLE,
+    summary::TABLE,
+    bed::TABLE,
+    bed_springs::TABLE,
+];
+
+/// The table of the file `NAME.parquet`.
+pub fn table_named(name: &str) -> Option<Table> {
+    TABLES.iter().copied().find(|t| t.name == name)
 }

@@ -23,7 +23,8 @@ pub use parts::{Census, census, find_files, find_parts, read_parts};
 pub use read::{column_f64, column_str, column_u64, read_run};
 pub use vtk::{write_contacts_vtp, write_disks_vtp};
 pub use write::{
-    ExperimentFiles, read_parquet, write_experiment, write_parquet_atomic, write_text_atomic,
+    ExperimentFiles, file_metadata, read_parquet, write_experiment, write_parquet_atomic,
+    write_text_atomic,
 };
 
 use thiserror::Error;

@@ -22,12 +22,45 @@ fn tmp_name(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
+/// The file-level key-value metadata of `NAME.parquet` (pyarrow:
+/// `pq.read_metadata(f).metadata`; polars: `pl.read_parquet_metadata(f)`; checked with
+/// pyarrow): `mesogeo:schema_version`, `mesogeo:version`, and for a
+/// table of `geo_core::schema` its name and `mesogeo:units`, a JSON object of each
+/// column's SI unit (`-` for a pure number).
+pub fn file_metadata(path: &Path) -> Vec<(String, String)> {
+    let mut kv = vec![
+        (
+            "mesogeo:schema_version".to_string(),
+            geo_core::schema::SCHEMA_VERSION.to_string(),
+        ),
+        (
+            "mesogeo:version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+    ];
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+    if let Some(t) = stem.as_deref().and_then(geo_core::schema::table_named) {
+        let units: serde_json::Map<String, serde_json::Value> = t
+            .columns
+            .iter()
+            .map(|c| (c.name.to_string(), c.unit.into()))
+            .collect();
+        kv.push(("mesogeo:table".to_string(), t.name.to_string()));
+        kv.push((
+            "mesogeo:units".to_string(),
+            serde_json::Value::Object(units).to_string(),
+        ));
+    }
+    kv
+}
+
 /// Writes `df` to a temporary file beside `path`; returns that temporary path.
 fn write_tmp(df: &mut DataFrame, path: &Path) -> Result<PathBuf, IoError> {
     let tmp = tmp_name(path);
     let file = File::create(&tmp).map_err(file_err(&tmp))?;
     let res = ParquetWriter::new(file)
         .with_statistics(StatisticsOptions::default())
+        .with_key_value_metadata(Some(KeyValueMetadata::from_static(file_metadata(path))))
         .finish(df);
     if let Err(e) = res {
         let _ = std::fs::remove_file(&tmp);
