@@ -59,6 +59,7 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
         crate::exit::bad_input!("--experiments = 0 is out of range: allowed at least 1");
     }
     let cfg = a.scene_args.load(&a.scene)?;
+    crate::outdir::check_ensemble_dir(&a.out)?;
     let shard = shard_from(&a)?;
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()

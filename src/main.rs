@@ -10,6 +10,7 @@ use mesogeo::SceneConfig;
 mod compare_cli;
 mod ensemble_cli;
 mod exit;
+mod outdir;
 mod progress;
 mod stats_cli;
 mod values;
@@ -79,9 +80,13 @@ fn completions(a: CompletionsArgs) -> Result<()> {
 struct RunArgs {
     /// Scene file (TOML), e.g. examples/case1_gravity.toml.
     scene: PathBuf,
-    /// Output folder (created; existing files of the same names are replaced).
+    /// Output folder: created, or empty; with --force an earlier run's folder, whose run
+    /// files are replaced (other files stay).
     #[arg(long)]
     out: PathBuf,
+    /// Replace the files of an earlier run in --out (never an ensemble's folder).
+    #[arg(long)]
+    force: bool,
     /// Seed of the pour (default: the scene's scene.seed).
     #[arg(long)]
     seed: Option<u64>,
@@ -332,6 +337,7 @@ fn one_line(e: &anyhow::Error) -> String {
 
 fn run(a: RunArgs) -> Result<()> {
     let cfg = a.scene_args.load(&a.scene)?;
+    outdir::check_run_dir(&a.out, a.force)?;
     let start = match &a.from {
         Some(dir) => mesogeo::bed::bed_from(dir, &cfg)
             .with_context(|| format!("--from {}", dir.display()))?,
@@ -368,6 +374,9 @@ fn run(a: RunArgs) -> Result<()> {
             return Err(err).with_context(|| format!("experiment with seed {seed}"));
         }
     };
+    if a.force {
+        outdir::clear_run_files(&a.out)?;
+    }
     mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| exit::Writing(a.out.display().to_string()))?;
     if a.vtk {

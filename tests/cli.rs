@@ -847,6 +847,7 @@ fn footing_runs_load_a_saved_bed_and_keep_a_failed_state() {
         &scene,
         "--out",
         &held,
+        "--force",
         "--from",
         &bed_s,
         "--set",
@@ -1175,4 +1176,66 @@ fn completions_are_generated_for_the_shells() {
             "{shell}"
         );
     }
+}
+
+/// A run refuses a folder with anything in it unless --force, which replaces the earlier
+/// run's files (its VTK too) and keeps the user's; a run and an ensemble never share a
+/// folder.
+#[test]
+fn output_folders_do_not_mix() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let out = tmp.path().join("run");
+    let o_s = out.display().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", &scene, "--out", &o_s];
+        args.extend_from_slice(extra);
+        mesogeo(&args)
+    };
+    assert!(run(&["--vtk"]).status.success());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("is not empty") && err.contains("--force"),
+        "{err}"
+    );
+    let o = run(&["--force", "--set", "particles.count=30"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !out.join("disks.vtp").exists(),
+        "the earlier run's VTK stayed"
+    );
+    assert!(
+        out.join("notes.txt").exists(),
+        "a file of the user's was removed"
+    );
+    let particles = common::read_table(&out.join("particles.parquet"));
+    assert_eq!(particles.height(), 30);
+    // An ensemble into the run's folder, and a run into an ensemble's: refused.
+    let o = mesogeo(&["ensemble", &scene, "--experiments", "1", "--out", &o_s]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a run's folder"));
+    let ens = tmp.path().join("ens");
+    let e_s = ens.display().to_string();
+    let o = mesogeo(&["ensemble", &scene, "--experiments", "1", "--out", &e_s]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = mesogeo(&["run", &scene, "--out", &e_s, "--force"]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("an ensemble folder"));
+    // An ensemble into a folder of other files.
+    let other = tmp.path().join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("data.csv"), "1").unwrap();
+    let o = mesogeo(&[
+        "ensemble",
+        &scene,
+        "--experiments",
+        "1",
+        "--out",
+        &other.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("holds no ensemble"));
 }
