@@ -70,39 +70,70 @@ pub fn ensemble(a: EnsembleArgs) -> Result<()> {
         crate::exit::bad_input!("--threads = 0 is out of range: allowed at least 1");
     }
     let mine = (0..a.experiments).filter(|&i| shard.contains(i)).count() as u64;
+    // The bar, its rate and its ETA count the experiments this invocation runs: parts
+    // complete before it started (a resumed ensemble) are not its work.
+    let before: std::collections::HashSet<u64> = (0..a.experiments)
+        .filter(|&i| shard.contains(i))
+        .filter(|&i| {
+            mesogeo::ensemble::part_dir(&a.out, i)
+                .join("summary.parquet")
+                .exists()
+        })
+        .collect();
+    let complete = before.len() as u64;
+    let todo = mine - complete;
     let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(mine);
+        let b = indicatif::ProgressBar::new(todo);
         b.set_style(
             indicatif::ProgressStyle::with_template(
-                "[{bar:30}] {pos}/{len} experiments, {per_sec}, {eta} left {msg}",
+                "[{bar:30}] {pos}/{len} experiments to run, {per_sec}, {eta} left {msg}",
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
+        if complete > 0 {
+            b.set_message(format!("({complete} complete before)"));
+        }
+        // Drawn from the start, not when the first experiment ends.
+        b.enable_steady_tick(Duration::from_millis(500));
         b
     });
     let start = Instant::now();
-    let log = Mutex::new((Instant::now(), 0u64));
+    let log = Mutex::new((Instant::now(), 0u64, todo));
     let progress = |i: u64, o: &Outcome| {
+        if before.contains(&i) {
+            return;
+        }
+        let skipped = *o == Outcome::Skipped;
         if let Some(b) = &bar {
-            b.inc(1);
+            // Skipped now: completed by another process meanwhile; not this one's work.
+            if skipped {
+                b.dec_length(1);
+            } else {
+                b.inc(1);
+            }
             if let Outcome::Failed(r) = o {
                 b.println(format!("mesogeo: failed: {r}"));
             }
             return;
         }
         let Ok(mut g) = log.lock() else { return };
-        g.1 += 1;
+        if skipped {
+            g.2 = g.2.saturating_sub(1);
+        } else {
+            g.1 += 1;
+        }
         if let Outcome::Failed(r) = o {
             eprintln!("mesogeo: failed: {r}");
         }
-        if g.0.elapsed() >= Duration::from_secs(2) || g.1 == mine {
+        if !skipped && (g.0.elapsed() >= Duration::from_secs(2) || g.1 == g.2) {
             g.0 = Instant::now();
             let el = start.elapsed().as_secs_f64();
             let rate = g.1 as f64 / el.max(1e-9);
             eprintln!(
-                "mesogeo: {}/{mine} experiments (last {i}), {rate:.2}/s, ~{:.0} s left",
+                "mesogeo: {}/{} experiments run (last {i}), {rate:.3}/s, ~{:.0} s left",
                 g.1,
-                (mine - g.1) as f64 / rate.max(1e-9)
+                g.2,
+                g.2.saturating_sub(g.1) as f64 / rate.max(1e-9)
             );
         }
     };

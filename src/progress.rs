@@ -1,4 +1,6 @@
-//! Progress on stderr: a bar on a terminal, a log line every few seconds otherwise.
+//! Progress on stderr: a bar on a terminal, a log line every few seconds otherwise. The
+//! bar fills as the worst rest criterion falls to its limit (on a log scale, from the
+//! largest it was) or, in a push, as the footing travels.
 
 use std::collections::VecDeque;
 use std::io::IsTerminal;
@@ -100,15 +102,56 @@ pub struct Reporter {
     last_log: Instant,
     eta: Eta,
     limits: Settle,
+    fill: Fill,
+    /// The estimate of the time left, smoothed so that it does not jump check to check.
+    left: Option<f64>,
+}
+
+/// The bar's fill, 0 to 1: how far the run is from its end, not from its time cap (which
+/// a run that settles rarely approaches: the bar ended 10 % full).
+#[derive(Debug, Default)]
+struct Fill {
+    /// The largest log of (worst criterion / its limit) seen: the start of the descent.
+    worst_log: f64,
+    /// A push: the travel left at its first check.
+    travel: Option<f64>,
+}
+
+impl Fill {
+    const SCALE: f64 = 1000.0;
+
+    fn of(&mut self, p: &Progress, limits: &Settle) -> f64 {
+        if let Some(push) = p.footing.and_then(|f| f.push) {
+            let first = *self.travel.get_or_insert(push.travel_left);
+            return if first > 0.0 {
+                (1.0 - push.travel_left / first).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+        }
+        let worst = (p.unbalanced_force_ratio / limits.unbalanced_force_ratio)
+            .max(p.kinetic_energy_ratio / limits.kinetic_energy_ratio)
+            .max(p.net_force_ratio / limits.net_force_ratio);
+        if !worst.is_finite() {
+            return 0.0;
+        }
+        let l = worst.max(1.0).ln();
+        self.worst_log = self.worst_log.max(l);
+        if self.worst_log <= 0.0 {
+            1.0
+        } else {
+            (1.0 - l / self.worst_log).clamp(0.0, 1.0)
+        }
+    }
 }
 
 impl Reporter {
     pub fn new(limits: &Settle) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let b = indicatif::ProgressBar::new((limits.max_sim_time * 1000.0).ceil() as u64);
+            let b = indicatif::ProgressBar::new(Fill::SCALE as u64);
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{spinner} [{bar:25}] {elapsed_precise} {msg}",
+                    "{spinner} [{bar:25}] to rest {elapsed_precise} {msg}",
                 )
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
@@ -119,12 +162,19 @@ impl Reporter {
             last_log: Instant::now(),
             eta: Eta::new(),
             limits: limits.clone(),
+            fill: Fill::default(),
+            left: None,
         }
     }
 
     pub fn progress(&mut self, p: &Progress) {
-        let left = self.eta.update(p, &self.limits);
-        let left = left.map_or("?".to_string(), |s| format!("~{s:.0}s"));
+        let fresh = self.eta.update(p, &self.limits);
+        self.left = match (self.left, fresh) {
+            (Some(old), Some(new)) => Some(0.7 * old + 0.3 * new),
+            (_, new) => new,
+        };
+        let left = self.left.map_or("?".to_string(), |s| format!("~{s:.0}s"));
+        let fill = self.fill.of(p, &self.limits);
         let load = p.footing.map_or(String::new(), |f| {
             format!(
                 " footing load/target={:.3} settlement={:.2}mm",
@@ -138,7 +188,7 @@ impl Reporter {
         );
         match &self.bar {
             Some(b) => {
-                b.set_position((p.sim_time * 1000.0) as u64);
+                b.set_position((fill * Fill::SCALE) as u64);
                 b.set_message(msg);
             }
             None => {
@@ -160,6 +210,31 @@ impl Reporter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn settling(wall: f64, unbalanced: f64) -> Progress {
+        Progress {
+            steps: 0,
+            sim_time: wall,
+            max_sim_time: 10.0,
+            unbalanced_force_ratio: unbalanced,
+            kinetic_energy_ratio: 0.0,
+            net_force_ratio: 0.0,
+            wall_time: wall,
+            footing: None,
+        }
+    }
+
+    /// The fill follows the worst criterion to its limit: 0 at the largest it was, half way
+    /// at the geometric mean, full when it holds (not the fraction of the time cap).
+    #[test]
+    fn the_fill_is_the_way_to_rest() {
+        let limits = Settle::default(); // unbalanced limit 0.01
+        let mut f = Fill::default();
+        assert_eq!(f.of(&settling(0.1, 1.0), &limits), 0.0);
+        let half = f.of(&settling(0.2, 0.1), &limits);
+        assert!((half - 0.5).abs() < 1e-12, "{half}");
+        assert_eq!(f.of(&settling(0.3, 0.005), &limits), 1.0);
+    }
     use mesogeo::geo_sim::settle::{FootingProgress, PushProgress};
 
     fn push_at(wall: f64, sim: f64, travel_left: f64) -> Progress {
