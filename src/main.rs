@@ -14,6 +14,7 @@ mod outdir;
 mod progress;
 mod stats_cli;
 mod values;
+mod vtk_out;
 use progress::Reporter;
 
 #[derive(Parser)]
@@ -95,7 +96,8 @@ struct RunArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     json: bool,
-    /// Also write disks.vtp and contacts.vtp (VTK PolyData, for ParaView).
+    /// Also write VTK files for ParaView: disks.vtp, contacts.vtp, box.vtp (with a footing
+    /// also footing.vtp, bed_disks.vtp and the two states' run.pvd).
     #[arg(long)]
     vtk: bool,
     /// Start from the deposited packing saved in this run folder or ensemble part
@@ -190,8 +192,8 @@ fn bench(a: BenchArgs) -> Result<()> {
 struct ExportArgs {
     /// A run folder (or an ensemble part) holding particles/contacts/stress.parquet.
     dir: PathBuf,
-    /// Write VTK PolyData (disks.vtp, contacts.vtp): the default and only format, accepted
-    /// for scripts that name it.
+    /// Write VTK PolyData (disks.vtp, contacts.vtp, box.vtp, footing.vtp): the default and
+    /// only format, accepted for scripts that name it.
     #[arg(long)]
     vtk: bool,
 }
@@ -199,24 +201,45 @@ struct ExportArgs {
 fn export(a: ExportArgs) -> Result<()> {
     let _vtk_is_the_format = a.vtk;
     let (disks, contacts, stresses) = mesogeo::geo_io::read_run(&a.dir)?;
-    write_vtk(&a.dir, &disks, &contacts, stresses.as_deref())?;
+    // The box and the footing come from the run's stored scene and footing history.
+    let scene = a.dir.join("scene.toml");
+    let cfg = SceneConfig::load(&scene, &[])
+        .with_context(|| format!("{}: the run's scene (for the box)", a.dir.display()))?;
+    let history = a.dir.join("footing.parquet");
+    let footing = match (&cfg.footing, history.exists()) {
+        (Some(f), true) => {
+            let df = mesogeo::geo_io::read_parquet(&history)?;
+            let bottom = mesogeo::geo_io::column_f64(&df, "bottom", &history)?;
+            bottom.last().map(|&b| mesogeo::geo_core::Footing {
+                x: f.x,
+                half_width: 0.5 * f.width,
+                bottom: b,
+                height: mesogeo::geo_sim::scene::footing::HEIGHT_DIAMETERS * cfg.particles.diameter,
+            })
+        }
+        _ => None,
+    };
+    vtk_out::write_state(
+        &a.dir,
+        &vtk_out::State {
+            disks: &disks,
+            contacts: &contacts,
+            stresses: stresses.as_deref(),
+            width: cfg.domain.width,
+            footing,
+        },
+    )?;
     println!(
-        "wrote {0}/disks.vtp ({1} disks) and {0}/contacts.vtp ({2} contacts)",
+        "wrote {0}/disks.vtp ({1} disks), {0}/contacts.vtp ({2} contacts), {0}/box.vtp{3}",
         a.dir.display(),
         disks.len(),
-        contacts.len()
+        contacts.len(),
+        if footing.is_some() {
+            " and footing.vtp"
+        } else {
+            ""
+        }
     );
-    Ok(())
-}
-
-fn write_vtk(
-    dir: &std::path::Path,
-    disks: &[mesogeo::geo_core::Disk],
-    contacts: &[mesogeo::geo_core::Contact],
-    stresses: Option<&[mesogeo::geo_stress::ExtensiveStress]>,
-) -> Result<()> {
-    mesogeo::geo_io::write_disks_vtp(&dir.join("disks.vtp"), disks, stresses)?;
-    mesogeo::geo_io::write_contacts_vtp(&dir.join("contacts.vtp"), disks, contacts)?;
     Ok(())
 }
 
@@ -364,7 +387,17 @@ fn run(a: RunArgs) -> Result<()> {
                 mesogeo::write_last_state(&dir, 0, l, &err.to_string())
                     .with_context(|| exit::Writing(dir.display().to_string()))?;
                 if a.vtk {
-                    write_vtk(&dir, &l.snapshot.disks, &l.snapshot.contacts, None)?;
+                    let s = &l.snapshot;
+                    vtk_out::write_state(
+                        &dir,
+                        &vtk_out::State {
+                            disks: &s.disks,
+                            contacts: &s.contacts,
+                            stresses: None,
+                            width: s.domain.width,
+                            footing: s.footing,
+                        },
+                    )?;
                 }
                 eprintln!(
                     "mesogeo: the failed run's last state (not settled) is in {}",
@@ -381,7 +414,19 @@ fn run(a: RunArgs) -> Result<()> {
         .with_context(|| exit::Writing(a.out.display().to_string()))?;
     if a.vtk {
         let snap = &e.outcome.snapshot;
-        write_vtk(&a.out, &snap.disks, &snap.contacts, Some(&e.stresses))?;
+        vtk_out::write_state(
+            &a.out,
+            &vtk_out::State {
+                disks: &snap.disks,
+                contacts: &snap.contacts,
+                stresses: Some(&e.stresses),
+                width: snap.domain.width,
+                footing: snap.footing,
+            },
+        )?;
+        if snap.footing.is_some() {
+            vtk_out::write_bed_series(&a.out, &e.bed.disks, e.bed.sim_time, snap.meta.sim_time)?;
+        }
     }
     let s = &e.summary;
     if a.json {

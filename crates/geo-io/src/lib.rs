@@ -21,7 +21,7 @@ pub use frames::{
 };
 pub use parts::{Census, census, find_files, find_parts, read_parts};
 pub use read::{column_f64, column_str, column_u64, read_run};
-pub use vtk::{write_contacts_vtp, write_disks_vtp};
+pub use vtk::{write_box_vtp, write_contacts_vtp, write_disks_vtp, write_footing_vtp, write_pvd};
 pub use write::{
     ExperimentFiles, file_metadata, read_parquet, write_experiment, write_parquet_atomic,
     write_text_atomic,

@@ -128,7 +128,12 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, IoError> {
 
 /// Writes `text` to `path` through a temporary name and a rename.
 pub fn write_text_atomic(path: &Path, text: &str) -> Result<(), IoError> {
+    write_bytes_atomic(path, text.as_bytes())
+}
+
+/// Writes `bytes` to `path` through a temporary name and a rename.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let tmp = tmp_name(path);
-    std::fs::write(&tmp, text).map_err(file_err(&tmp))?;
+    std::fs::write(&tmp, bytes).map_err(file_err(&tmp))?;
     std::fs::rename(&tmp, path).map_err(file_err(path))
 }

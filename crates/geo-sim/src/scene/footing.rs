@@ -29,7 +29,7 @@ use crate::settle::{Balance, FootingProgress, Progress, PushProgress, Watch, wat
 
 /// Height of the footing's rectangle, in mean diameters: tall enough that the disks it
 /// pushes aside meet its sides, not its top.
-const HEIGHT_DIAMETERS: f64 = 3.0;
+pub const HEIGHT_DIAMETERS: f64 = 3.0;
 
 /// Load records per settle check.
 pub const RECORDS_PER_CHECK: u64 = 5;
