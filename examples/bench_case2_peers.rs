@@ -369,6 +369,7 @@ fn main() {
         y_label: "largest record-interval mean reaction / 2ap".into(),
         log_x: false,
         log_y: false,
+        flip_y: false,
         layers: curves
             .iter()
             .filter(|c| c.loading.starts_with("push"))
@@ -387,6 +388,7 @@ fn main() {
         y_label: "travel past the first contact, mm".into(),
         log_x: false,
         log_y: false,
+        flip_y: false,
         layers: curves
             .iter()
             .filter(|c| c.loading.starts_with("dead"))

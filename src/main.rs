@@ -412,6 +412,16 @@ fn run(a: RunArgs) -> Result<()> {
     }
     mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| exit::Writing(a.out.display().to_string()))?;
+    let (profile, summary) = (a.out.join("profile.parquet"), a.out.join("summary.parquet"));
+    if profile.exists() {
+        mesogeo::analysis::figures::profile_figure(
+            &mesogeo::geo_io::read_parquet(&profile)?,
+            &mesogeo::geo_io::read_parquet(&summary)?,
+            &cfg.scene.name,
+            &a.out.join("profile"),
+        )
+        .with_context(|| exit::Writing(a.out.join("profile.svg").display().to_string()))?;
+    }
     if a.vtk {
         let snap = &e.outcome.snapshot;
         vtk_out::write_state(

@@ -347,19 +347,19 @@ pub fn pareto_figures(
     let axes: [Axis; 3] = [
         (
             "porosity",
-            "porosity - reference porosity (-)",
+            "porosity n - reference n (-)",
             |r| r.porosity_diff,
             0.0,
         ),
         (
             "cv",
-            "CV of S_zz at mid-depth - reference CV (-)",
+            "CV of Σzz at mid-depth - reference CV (-)",
             |r| r.szz_cv_diff,
             0.0,
         ),
         (
             "sigma",
-            "mean sigma_zz / gamma z at mid-depth (-)",
+            "mean σzz / γz at mid-depth (-)",
             |r| r.sigma_ratio,
             1.0,
         ),
@@ -405,6 +405,7 @@ pub fn pareto_figures(
             y_label: label.into(),
             log_x: true,
             log_y: false,
+            flip_y: false,
             layers,
         };
         files.extend(write_figure(&fig, &out.join(format!("pareto_{stem}")))?);

@@ -614,7 +614,7 @@ fn analyze_compares_a_small_ensemble_with_theory() {
     assert!(ens.join("report/comparison.parquet").exists());
     // Every figure, as SVG and PNG, and nothing half-written.
     let figs = v["figures"].as_array().unwrap();
-    assert_eq!(figs.len(), 16, "{figs:?}");
+    assert_eq!(figs.len(), 18, "{figs:?}");
     for stem in [
         "C_szz_pdf",
         "C_szz_pdf_log",
@@ -623,15 +623,29 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         "C_sxx_pdf_log",
         "C_sxx_qq",
         "C_k0",
+        "profile",
     ] {
         let svg = std::fs::read_to_string(ens.join(format!("report/{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg"), "{stem}");
+        // Symbols with true subscripts: Σzz, σzz, K₀ (the K0 ratio on a log axis: 10⁰ is 1).
         assert!(
-            svg.contains("<svg") && svg.contains("J/m") || stem.ends_with("k0"),
+            svg.contains("<tspan baseline-shift=\"sub\"") && !svg.contains("S_zz"),
             "{stem}"
         );
         let png = std::fs::read(ens.join(format!("report/{stem}.png"))).unwrap();
         assert_eq!(&png[1..4], b"PNG", "{stem}");
+        // 2000 x 1500 px: print resolution.
+        let (w, h) = (
+            u32::from_be_bytes([png[16], png[17], png[18], png[19]]),
+            u32::from_be_bytes([png[20], png[21], png[22], png[23]]),
+        );
+        assert_eq!((w, h), (2000, 1500), "{stem}");
     }
+    let k0 = std::fs::read_to_string(ens.join("report/C_k0.svg")).unwrap();
+    assert!(
+        k0.contains("K₀") && k0.contains("\n1\n</text>"),
+        "the decade 1 on the K₀ axis"
+    );
     // The report: packing statistics, reliability, the row correlation, every figure.
     let md = std::fs::read_to_string(ens.join("report/report.md")).unwrap();
     for section in [
@@ -639,6 +653,8 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         "## Reliability",
         "## Spatial correlation",
         "C_k0.png",
+        "backend rapier (preset fast)",
+        "analysed by mesogeo",
     ] {
         assert!(md.contains(section), "report.md lacks {section}");
     }

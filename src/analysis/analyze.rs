@@ -73,8 +73,9 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     if summary.height() == 0 {
         // No footing reached its load: the outcomes are the whole answer.
         let md = format!(
-            "# Ensemble report\n\n{}\n{unreached} experiments, none of whose footings reached \
-             2ap: no stresses to compare with theory.\n{}",
+            "# Ensemble report\n\n{}\n{}\n{unreached} experiments, none of whose footings \
+             reached 2ap: no stresses to compare with theory.\n{}",
+            inventory::provenance(&cfg, dir),
             inventory.markdown(),
             outcomes::markdown(&footing_outcomes)
         );
@@ -142,8 +143,18 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     for c in &corr {
         figs.extend(figures::correlation_figure(c, out)?);
     }
+    if !geo_io::find_parts(dir, "profile.parquet")?.is_empty() {
+        let profile = geo_io::read_parts(dir, "profile.parquet")?;
+        figs.extend(figures::profile_figure(
+            &profile,
+            &summary,
+            &cfg.scene.name,
+            &out.join("profile"),
+        )?);
+    }
     let twice = report::exceed_twice(&samples_df, key)?;
-    let mut md = report::markdown(&inventory, &rows, &twice, &stats, &corr, &figs);
+    let provenance = inventory::provenance(&cfg, dir);
+    let mut md = report::markdown(&provenance, &inventory, &rows, &twice, &stats, &corr, &figs);
     if cfg.footing.is_some() {
         md.push_str(&state::markdown(&state::point_states(
             &samples_df,

@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use geo_plot::{Figure, Layer, write_figure};
+use geo_plot::{Figure, Layer, sym, write_figure};
 use geo_stats::fit::{Family, Model};
 use geo_stats::tables::{pdf_table, qq_table};
 use polars::prelude::DataFrame;
@@ -66,16 +66,17 @@ fn stress_figures(
     let table = pdf_table(&pos, nbins, &model).map_err(ReportError::Stats)?;
     let bars = bins(&table)?;
     let hi = bars.last().map_or(1.0, |b| b.1);
-    let label = format!("S_{} (J/m)", &comp[1..]);
+    let label = format!("{} (J/m)", sym::extensive(comp));
     let fitted = format!("exponential, mean {:.3e} J/m", model.a);
     let mut files = Vec::new();
     for log in [false, true] {
         let fig = Figure {
-            title: format!("{point}: S_{} of {n} experiments", &comp[1..]),
+            title: format!("{point}: {} of {n} experiments", sym::extensive(comp)),
             x_label: label.clone(),
             y_label: "probability density (m/J)".into(),
             log_x: false,
             log_y: log,
+            flip_y: false,
             layers: vec![
                 Layer::Bars {
                     bins: bars.clone(),
@@ -97,11 +98,15 @@ fn stress_figures(
     let (s, m) = (column(&qq, "sample")?, column(&qq, "model")?);
     let top = s.iter().chain(&m).copied().fold(0.0, f64::max);
     let fig = Figure {
-        title: format!("{point}: Q-Q of S_{} against the exponential", &comp[1..]),
-        x_label: format!("exponential quantile of S_{} (J/m)", &comp[1..]),
-        y_label: format!("sample quantile of S_{} (J/m)", &comp[1..]),
+        title: format!(
+            "{point}: Q-Q of {} against the exponential",
+            sym::extensive(comp)
+        ),
+        x_label: format!("exponential quantile of {} (J/m)", sym::extensive(comp)),
+        y_label: format!("sample quantile of {} (J/m)", sym::extensive(comp)),
         log_x: false,
         log_y: false,
+        flip_y: false,
         layers: vec![
             Layer::Points {
                 points: m.iter().zip(&s).map(|(a, b)| (*a, *b)).collect(),
@@ -135,35 +140,58 @@ fn k0_figure(
         return Ok(Vec::new());
     }
     let model = Model::fit(Family::K0Ratio, &k).map_err(ReportError::Stats)?;
-    // The law has a heavy tail (no mean): show up to its 95 % quantile.
-    let cut = model.quantile(0.95);
-    let shown: Vec<f64> = k.iter().copied().filter(|v| *v <= cut).collect();
-    let table = pdf_table(
-        &shown,
-        ((shown.len() as f64).sqrt() as usize).clamp(5, 40),
-        &model,
-    )
-    .map_err(ReportError::Stats)?;
-    let mut bars = bins(&table)?;
-    // Densities of the whole sample, not of the part shown.
-    let f = shown.len() as f64 / k.len().max(1) as f64;
-    for b in &mut bars {
-        b.2 *= f;
+    // The ratio has no mean and a tail that spans decades (eq. 9): a log axis, with the
+    // density per decade, g(K) = f(K) K ln 10, so that equal areas are equal probabilities.
+    let mut sorted = k.clone();
+    sorted.sort_by(f64::total_cmp);
+    let q =
+        |p: f64| sorted[((p * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)];
+    let (lo, hi) = (q(0.005).log10(), q(0.995).log10());
+    let nb = ((k.len() as f64).sqrt() as usize).clamp(5, 40);
+    let w = (hi - lo).max(1e-9) / nb as f64;
+    let mut counts = vec![0usize; nb];
+    for v in &k {
+        let u = v.log10();
+        if (lo..=hi).contains(&u) {
+            counts[(((u - lo) / w) as usize).min(nb - 1)] += 1;
+        }
     }
+    let n = k.len() as f64;
+    let bars: Vec<(f64, f64, f64)> = counts
+        .iter()
+        .enumerate()
+        .map(|(j, &c)| {
+            let a = lo + j as f64 * w;
+            (10f64.powf(a), 10f64.powf(a + w), c as f64 / (n * w))
+        })
+        .collect();
+    let per_decade = |x: f64| model.ln_pdf(x).exp() * x * std::f64::consts::LN_10;
+    let line: Vec<(f64, f64)> = (0..=200)
+        .map(|j| {
+            let x = 10f64.powf(lo + (hi - lo) * j as f64 / 200.0);
+            (x, per_decade(x))
+        })
+        .filter(|(_, y)| y.is_finite())
+        .collect();
     let fig = Figure {
-        title: format!("{point}: K0 = S_xx / S_zz of {} experiments", k.len()),
-        x_label: "K0 = S_xx / S_zz (-)".into(),
-        y_label: "probability density (-)".into(),
-        log_x: false,
+        title: format!(
+            "{point}: {} = Σxx / Σzz of {} experiments",
+            sym::K0,
+            k.len()
+        ),
+        x_label: format!("{} = Σxx / Σzz (-)", sym::K0),
+        y_label: "probability density per decade (-)".into(),
+        log_x: true,
         log_y: false,
+        flip_y: false,
         layers: vec![
             Layer::Bars {
                 bins: bars,
                 label: "ensemble".into(),
             },
             Layer::Line {
-                points: curve(&model, cut),
-                label: format!("eq. 9, median mu = {:.3}", model.a),
+                points: line,
+                label: format!("eq. 9, median {:.3}", model.a),
             },
         ],
     };
@@ -182,13 +210,14 @@ pub fn correlation_figure(c: &RowCorrelation, out: &Path) -> Result<Vec<PathBuf>
         .collect();
     let fig = Figure {
         title: format!(
-            "{}: correlation of sigma_zz along a row at depth {} m",
+            "{}: correlation of σzz along a row at depth {} m",
             c.point, c.depth
         ),
         x_label: "horizontal separation (m)".into(),
-        y_label: "correlation coefficient rho (-)".into(),
+        y_label: format!("correlation coefficient {} (-)", sym::RHO),
         log_x: false,
         log_y: false,
+        flip_y: false,
         layers: vec![
             Layer::Line {
                 points: pts.clone(),
@@ -292,16 +321,124 @@ pub fn field_figures(
             let c = if comp == "szz" { "zz" } else { "xx" };
             let fig = Figure {
                 title: format!(
-                    "{set}: mean S_{c} over gravity + Flamant, along rows (95 % over experiments)"
+                    "{set}: mean {} over gravity + Flamant, along rows (95 % over experiments)",
+                    sym::extensive(c)
                 ),
-                x_label: "x from the footing centre, m".into(),
-                y_label: format!("measured / theory mean S_{c}"),
+                x_label: "x from the footing centre (m)".into(),
+                y_label: format!("measured / theory mean {} (-)", sym::extensive(c)),
                 log_x: false,
                 log_y: false,
+                flip_y: false,
                 layers,
             };
             files.extend(write_figure(&fig, &out.join(format!("{set}_{comp}")))?);
         }
     }
     Ok(files)
+}
+
+/// `profile`: the depth profile a geotechnical reader asks for first: σzz and σxx of the
+/// horizontal slabs (`profile.parquet`) against the continuum's γz and K₀γz, with γ and K₀
+/// the ensemble's own (the summary's regression and slab K₀, averaged), depth downwards.
+/// Over several experiments each point is the mean of its depth bin with its 95 % interval
+/// over experiments (cluster-robust t); one experiment's slabs are drawn as they are.
+pub fn profile_figure(
+    profile: &DataFrame,
+    summary: &DataFrame,
+    title: &str,
+    stem: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let (depth, sxx, szz) = (
+        column(profile, "depth")?,
+        column(profile, "sxx")?,
+        column(profile, "szz")?,
+    );
+    let (z_lo, z_hi) = (column(profile, "z_lo")?, column(profile, "z_hi")?);
+    let ids: Vec<u64> = column(profile, "experiment")?
+        .into_iter()
+        .map(|v| v as u64)
+        .collect();
+    let mean = |v: Vec<f64>| {
+        let f: Vec<f64> = v.into_iter().filter(|x| x.is_finite()).collect();
+        (!f.is_empty()).then(|| f.iter().sum::<f64>() / f.len() as f64)
+    };
+    let (Some(gamma), Some(k0)) = (
+        mean(column(summary, "gamma")?),
+        mean(column(summary, "k0")?),
+    ) else {
+        return Ok(Vec::new());
+    };
+    let mut thick: Vec<f64> = z_hi.iter().zip(&z_lo).map(|(h, l)| h - l).collect();
+    thick.sort_by(f64::total_cmp);
+    let Some(&h) = thick.get(thick.len() / 2).filter(|h| **h > 0.0) else {
+        return Ok(Vec::new());
+    };
+    // Depth bins one slab thick: experiments' slabs sit at slightly different depths.
+    let mut bins: std::collections::BTreeMap<i64, Vec<usize>> = Default::default();
+    for (k, d) in depth.iter().enumerate() {
+        if d.is_finite() && *d >= 0.0 {
+            bins.entry((d / h).round() as i64).or_default().push(k);
+        }
+    }
+    let kpa = 1e-3;
+    let layer = |v: &[f64]| -> Vec<(f64, f64, f64, f64)> {
+        bins.values()
+            .filter_map(|rows| {
+                let vals: Vec<f64> = rows.iter().map(|&r| v[r]).collect();
+                let exps: Vec<u64> = rows.iter().map(|&r| ids[r]).collect();
+                let z = rows.iter().map(|&r| depth[r]).sum::<f64>() / rows.len() as f64;
+                let est = geo_stats::cluster::Clustered::new(&vals, &exps).mean_interval(0.95);
+                est.value
+                    .is_finite()
+                    .then_some((kpa * est.value, z, kpa * est.lo, kpa * est.hi))
+            })
+            .collect()
+    };
+    let deepest = depth
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max);
+    let line = |f: f64| vec![(0.0, 0.0), (kpa * f * deepest, deepest)];
+    let experiments = {
+        let mut e = ids.clone();
+        e.sort_unstable();
+        e.dedup();
+        e.len()
+    };
+    let fig = Figure {
+        title: if experiments == 1 {
+            format!("{title}: depth profile")
+        } else {
+            format!("{title}: depth profile, mean of {experiments} experiments")
+        },
+        x_label: "stress (kPa)".into(),
+        y_label: "depth below the surface (m)".into(),
+        log_x: false,
+        log_y: false,
+        flip_y: true,
+        layers: vec![
+            Layer::ErrorBarsX {
+                points: layer(&szz),
+                label: if experiments == 1 {
+                    format!("{}, horizontal slabs", sym::stress("zz"))
+                } else {
+                    format!("{}, slabs (95 % over experiments)", sym::stress("zz"))
+                },
+            },
+            Layer::ErrorBarsX {
+                points: layer(&sxx),
+                label: format!("{}, slabs", sym::stress("xx")),
+            },
+            Layer::Line {
+                points: line(gamma),
+                label: format!("{}z, {} = {:.0} N/m³", sym::GAMMA, sym::GAMMA, gamma),
+            },
+            Layer::Line {
+                points: line(k0 * gamma),
+                label: format!("{}{}z, {} = {:.3}", sym::K0, sym::GAMMA, sym::K0, k0),
+            },
+        ],
+    };
+    Ok(write_figure(&fig, stem)?.to_vec())
 }

@@ -89,3 +89,27 @@ impl Inventory {
         s
     }
 }
+
+/// The provenance line of a report: which scene, backend, preset and grains, and which
+/// mesogeo (version and the commit it was built from) made it.
+pub fn provenance(cfg: &crate::SceneConfig, dir: &Path) -> String {
+    format!(
+        "Scene `{}` (`{}`), backend {} (preset {}), {} disks of D = {} m in a {} m box{}; \
+         analysed by mesogeo {} (commit {}).\n",
+        cfg.scene.name,
+        dir.display(),
+        cfg.backend.kind.name(),
+        cfg.backend.preset.name(),
+        cfg.particles.count,
+        cfg.particles.diameter,
+        cfg.domain.width,
+        cfg.footing.as_ref().map_or(String::new(), |f| format!(
+            ", footing 2a = {} m at p = {} Pa ({})",
+            f.width,
+            f.pressure,
+            f.protocol.name()
+        )),
+        env!("CARGO_PKG_VERSION"),
+        env!("MESOGEO_COMMIT"),
+    )
+}

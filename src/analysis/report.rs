@@ -111,6 +111,7 @@ pub fn exceed_twice(
 
 /// The Markdown report.
 pub fn markdown(
+    provenance: &str,
     inventory: &super::inventory::Inventory,
     rows: &[Row],
     twice: &[(String, &'static str, Estimate)],
@@ -119,7 +120,11 @@ pub fn markdown(
     figures: &[std::path::PathBuf],
 ) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Ensemble report\n\n{}", inventory.markdown());
+    let _ = writeln!(
+        s,
+        "# Ensemble report\n\n{provenance}\n{}",
+        inventory.markdown()
+    );
     let _ = writeln!(s, "## Extensive stress at the control points (J/m)\n");
     let _ = writeln!(
         s,

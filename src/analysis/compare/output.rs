@@ -264,21 +264,24 @@ pub fn figures(c: &Comparison, out: &Path) -> Result<Vec<PathBuf>, AnalysisError
                 label: "exponential (eq. 2)".into(),
             });
             let stem = format!("{}_s{comp}", row.replace('@', "_"));
+            let s = geo_plot::sym::extensive(comp);
             let fig = Figure {
-                title: format!("S_{comp} / mean, row {row} (depth {depth} m)"),
-                x_label: format!("S_{comp} / mean S_{comp} (-)"),
+                title: format!("{s} / mean, row {row} (depth {depth} m)"),
+                x_label: format!("{s} / mean {s} (-)"),
                 y_label: "probability density (-)".into(),
                 log_x: false,
                 log_y: true,
+                flip_y: false,
                 layers: pdf,
             };
             files.extend(write_figure(&fig, &out.join(format!("{stem}_pdf")))?);
             let fig = Figure {
-                title: format!("P(S_{comp} > s), row {row} (depth {depth} m)"),
-                x_label: format!("s = S_{comp} / mean S_{comp} (-)"),
-                y_label: format!("P(S_{comp} / mean > s) (-)"),
+                title: format!("P({s} / mean > r), row {row} (depth {depth} m)"),
+                x_label: format!("r = {s} / mean {s} (-)"),
+                y_label: format!("P({s} / mean > r) (-)"),
                 log_x: false,
                 log_y: true,
+                flip_y: false,
                 layers: cdf,
             };
             files.extend(write_figure(&fig, &out.join(format!("{stem}_tail")))?);
