@@ -147,8 +147,15 @@ pub struct FitArgs {
     /// A Parquet file (e.g. samples.parquet of a run).
     file: PathBuf,
     /// The column to fit, e.g. szz.
-    #[arg(long)]
-    column: String,
+    #[arg(long, required_unless_present = "ratio", conflicts_with = "ratio")]
+    column: Option<String>,
+    /// Fit the ratio of two columns, NUM/DEN (e.g. sxx/szz, the K0 ratio at a point: rows
+    /// with NUM >= 0 and DEN > 0); the only input `--dist k0ratio` takes.
+    #[arg(long, value_name = "NUM/DEN")]
+    ratio: Option<String>,
+    /// What a law on [0, inf) (exponential, k0ratio) does with negative values.
+    #[arg(long, value_enum, default_value = "drop")]
+    negatives: crate::values::NegativesArg,
     /// The law to fit.
     #[arg(long, value_enum)]
     dist: crate::values::DistArg,
@@ -191,7 +198,67 @@ pub fn fit(a: FitArgs) -> Result<()> {
             crate::exit::bad_input!("{path}: no row with point = {point:?}");
         }
     }
-    let x = mesogeo::geo_io::column_f64(&df, &a.column, &a.file)?;
+    let (what, raw) = match (&a.column, &a.ratio) {
+        (Some(c), _) => {
+            if family == Family::K0Ratio {
+                crate::exit::usage!(
+                    "--dist k0ratio is the law of a ratio of two stresses (eq. 9), not of the \
+                     column {c:?}: give --ratio sxx/szz"
+                );
+            }
+            (c.clone(), mesogeo::geo_io::column_f64(&df, c, &a.file)?)
+        }
+        (None, Some(r)) => {
+            let Some((num, den)) = r.split_once('/') else {
+                crate::exit::usage!("--ratio {r}: expected NUM/DEN, e.g. sxx/szz");
+            };
+            let (num, den) = (num.trim(), den.trim());
+            let (n, d) = (
+                mesogeo::geo_io::column_f64(&df, num, &a.file)?,
+                mesogeo::geo_io::column_f64(&df, den, &a.file)?,
+            );
+            let k: Vec<f64> = n
+                .iter()
+                .zip(&d)
+                .filter(|(x, y)| **x >= 0.0 && **y > 0.0)
+                .map(|(x, y)| x / y)
+                .collect();
+            eprintln!(
+                "mesogeo: --ratio {num}/{den}: {} of {} rows with {num} >= 0 and {den} > 0",
+                k.len(),
+                n.len()
+            );
+            (format!("{num}/{den}"), k)
+        }
+        (None, None) => crate::exit::usage!("give --column C or --ratio NUM/DEN"),
+    };
+    let positive_law = matches!(family, Family::Exponential | Family::K0Ratio);
+    let below = raw.iter().filter(|v| **v < 0.0).count();
+    let x: Vec<f64> = if positive_law && below > 0 {
+        match a.negatives {
+            crate::values::NegativesArg::Drop => {
+                eprintln!(
+                    "mesogeo: {below} negative values of {what} left out of the {} fit (--negatives)",
+                    family.name()
+                );
+                raw.iter().copied().filter(|v| *v >= 0.0).collect()
+            }
+            crate::values::NegativesArg::Clip => {
+                eprintln!(
+                    "mesogeo: {below} negative values of {what} set to 0 for the {} fit (--negatives)",
+                    family.name()
+                );
+                raw.iter().map(|v| v.max(0.0)).collect()
+            }
+            crate::values::NegativesArg::Refuse => crate::exit::bad_input!(
+                "{path}: {below} negative values of {what}, which the {} law cannot take \
+                 (--negatives drop or clip)",
+                family.name()
+            ),
+        }
+    } else {
+        raw
+    };
     let r = fit_report(
         family,
         &x,
@@ -201,7 +268,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
             seed: a.seed,
         },
     )
-    .with_context(|| format!("{path}, column {:?}", a.column))?;
+    .with_context(|| format!("{path}, {what}"))?;
     let m = r.model;
     let params = match family {
         Family::Exponential => json!({"mean": m.a}),
@@ -211,7 +278,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
     };
     let finite = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
     let v = json!({
-        "file": path, "column": a.column, "dist": family.name(), "n": r.n,
+        "file": path, "column": what, "negatives": below, "dist": family.name(), "n": r.n,
         "mean": finite(r.mean), "mean_ci": [finite(r.mean_ci.0), finite(r.mean_ci.1)],
         "median": r.median, "params": params,
         "log_likelihood": r.log_likelihood, "aic": r.aic,
@@ -255,7 +322,7 @@ pub fn fit(a: FitArgs) -> Result<()> {
          {:<18} {:>10} {:>10}
          {:<18} {:>10} {:>10}
          {:<18} {:>10} {:>10}",
-        a.column,
+        what,
         r.n,
         family.name(),
         g(r.mean),
@@ -328,6 +395,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<()> {
                     "within": r.within, "dist": r.fit.family.name(),
                     "ks_statistic": r.fit.ks_statistic, "ks_pvalue": r.fit.ks_pvalue,
                     "ks_pvalue_bootstrap": finite(r.fit.ks_pvalue_bootstrap),
+                    "ad_pvalue_bootstrap": finite(r.fit.ad_pvalue_bootstrap),
+                    "negatives": r.negatives,
                     "ks_pvalue_clustered": finite(r.ks_pvalue_clustered),
                 })
             })

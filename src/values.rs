@@ -33,6 +33,17 @@ pub enum DistArg {
     K0ratio,
 }
 
+/// `fit --negatives`: what a law on [0, inf) does with values below zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NegativesArg {
+    /// Leave them out of the fit and its tests (the count is printed).
+    Drop,
+    /// Set them to zero (an atom at zero: it inflates Anderson-Darling).
+    Clip,
+    /// Refuse to fit.
+    Refuse,
+}
+
 /// `bench`'s target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BenchTarget {

@@ -1255,3 +1255,74 @@ fn output_folders_do_not_mix() {
     assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("holds no ensemble"));
 }
+
+/// `fit --dist k0ratio` takes a ratio of two columns, never a stress column; a law on
+/// [0, inf) says what it did with negative values.
+#[test]
+fn fit_takes_ratios_and_states_what_it_did_with_negatives() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("r.parquet");
+    let n = 400;
+    // sxx and szz independent exponentials (means 0.8 and 1): K = sxx / szz follows eq. 9
+    // with median 0.8; three slightly negative sxx.
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let mut exp = |m: f64| -m * (1.0 - rng.random::<f64>()).ln();
+    let szz: Vec<f64> = (0..n).map(|_| exp(1.0)).collect();
+    let mut sxx: Vec<f64> = (0..n).map(|_| exp(0.8)).collect();
+    sxx[0] = -0.01;
+    sxx[1] = -0.02;
+    sxx[2] = -0.001;
+    let mut df = DataFrame::new(
+        n,
+        vec![
+            Column::from(Series::new("sxx".into(), sxx)),
+            Column::from(Series::new("szz".into(), szz)),
+        ],
+    )
+    .unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut df)
+        .unwrap();
+    let f = path.to_str().unwrap();
+    let o = mesogeo(&["fit", f, "--column", "szz", "--dist", "k0ratio"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--ratio sxx/szz"));
+    let v = json_of(&[
+        "fit",
+        f,
+        "--ratio",
+        "sxx/szz",
+        "--dist",
+        "k0ratio",
+        "--bootstrap",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(v["n"], 397, "{v}");
+    let c = v["params"]["c"].as_f64().unwrap();
+    assert!((c - 0.8).abs() < 0.15, "median {c}");
+    let o = mesogeo(&[
+        "fit",
+        f,
+        "--column",
+        "sxx",
+        "--dist",
+        "exponential",
+        "--bootstrap",
+        "0",
+    ]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("3 negative values of sxx left out"));
+    let o = mesogeo(&[
+        "fit",
+        f,
+        "--column",
+        "sxx",
+        "--dist",
+        "exponential",
+        "--negatives",
+        "refuse",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+}

@@ -163,6 +163,10 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
             &rows,
         )?));
     }
+    md.push_str(&super::k0::markdown(
+        &super::k0::slab_k0(&summary)?,
+        &super::k0::k0_rows(&samples_df, key)?,
+    ));
     md.push_str(&outcomes::markdown(&footing_outcomes));
     if unreached > 0 {
         md.push_str(&format!(

@@ -9,6 +9,7 @@ pub mod compare;
 pub mod correlation;
 pub mod figures;
 pub mod inventory;
+pub mod k0;
 pub mod outcomes;
 pub mod report;
 pub mod samples;

@@ -128,19 +128,33 @@ pub fn markdown(
     let _ = writeln!(s, "## Extensive stress at the control points (J/m)\n");
     let _ = writeln!(
         s,
-        "Samples of one experiment are not independent: the sample mean's interval is \
-         cluster-robust over experiments, n_eff is the effective sample size, and \
-         \"KS p (n_eff)\" is the KS p-value at n_eff (the others take samples as independent).\n\n\
-         | point | comp | experiments | samples | n_eff | expected mean [interval] | sample mean [95 % CI] | within | law | KS p | KS p (n_eff) | boot p |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "Samples of one experiment are not independent: the sample mean's interval is the \
+         cluster-robust t interval over experiments (whatever law fits the samples), n_eff is \
+         the effective sample size, and \"KS p (n_eff)\" is the KS p-value at n_eff (the \
+         others take samples as independent). \"boot KS p\" and \"boot AD p\" are \
+         parametric-bootstrap p-values of the Kolmogorov-Smirnov and Anderson-Darling \
+         statistics with the law's parameters refitted to each replicate; with B replicates \
+         none can be below 1/(B+1), printed \"<= 1/(B+1)\". A normal component's negative \
+         samples (\"< 0\", slightly tensile cells) are in its mean but left out of the \
+         exponential's fit and tests.\n\n\
+         The expected interval is the continuum's mean moved by the uncertainty of its inputs: \
+         the ensemble's spread of the porosity, the point's depth and horizontal position \
+         known to D/2, and under a footing its level and load. **within** says whether the \
+         sample mean falls inside that interval: whether theory and ensemble agree to within \
+         what the inputs allow. It is not a test of the mean (the sample mean's own \
+         interval is beside it; a mean can be within while its interval is wide, or outside \
+         while the inputs are known too well).\n\n\
+         | point | comp | experiments | samples | < 0 | n_eff | expected mean [interval] | sample mean [95 % CI] | within | law | KS p | KS p (n_eff) | boot KS p | boot AD p |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.1} | {:.4e} [{:.4e}, {:.4e}] | {:.4e} [{:.4e}, {:.4e}] | {} | {} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {} | {} | {} | {:.1} | {:.4e} [{:.4e}, {:.4e}] | {:.4e} [{:.4e}, {:.4e}] | {} | {} | {:.3} | {:.3} | {} | {} |",
             r.point,
             r.component,
             r.experiments,
             r.n,
+            r.negatives,
             r.effective_size,
             r.expected_mean,
             r.expected_lo,
@@ -152,7 +166,8 @@ pub fn markdown(
             r.fit.family.name(),
             r.fit.ks_pvalue,
             r.ks_pvalue_clustered,
-            r.fit.ks_pvalue_bootstrap
+            boot_p(r.fit.ks_pvalue_bootstrap, r.bootstrap),
+            boot_p(r.fit.ad_pvalue_bootstrap, r.bootstrap)
         );
     }
     let _ = writeln!(
@@ -217,4 +232,28 @@ pub fn markdown(
         }
     }
     s
+}
+
+/// A bootstrap p-value of `b` replicates: at its floor 1/(b+1) it says only that much.
+pub fn boot_p(p: f64, b: usize) -> String {
+    if b == 0 || !p.is_finite() {
+        return "-".into();
+    }
+    let floor = 1.0 / (b as f64 + 1.0);
+    if p <= floor * (1.0 + 1e-9) {
+        format!("<= {floor:.3}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+#[cfg(test)]
+mod boot_tests {
+    #[test]
+    fn a_bootstrap_p_value_at_its_floor_says_so() {
+        assert_eq!(super::boot_p(1.0 / 201.0, 200), "<= 0.005");
+        assert_eq!(super::boot_p(0.25, 200), "0.250");
+        assert_eq!(super::boot_p(f64::NAN, 200), "-");
+        assert_eq!(super::boot_p(0.5, 0), "-");
+    }
 }

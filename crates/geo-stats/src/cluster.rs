@@ -230,6 +230,40 @@ impl Default for Resampling {
     }
 }
 
+/// The ratio of two means, sum x / sum z over paired samples grouped by `experiment`, with
+/// its cluster-robust interval: the ratio estimator's linearised variance over clusters,
+/// V = G / (G - 1) sum_g (x_g - R z_g)^2 / (sum z)^2 with x_g, z_g the experiments' sums
+/// (Cochran, *Sampling Techniques*, 3rd ed. 1977, sec. 6.3 and 11.7), and t on G - 1 dof.
+/// Verified against the bootstrap of whole experiments in the tests.
+pub fn ratio_of_means(x: &[f64], z: &[f64], experiment: &[u64], level: f64) -> Estimate {
+    let mut sums: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
+    for ((a, b), e) in x.iter().zip(z).zip(experiment) {
+        let s = sums.entry(*e).or_default();
+        s.0 += a;
+        s.1 += b;
+    }
+    let (sx, sz) = sums
+        .values()
+        .fold((0.0, 0.0), |a, v| (a.0 + v.0, a.1 + v.1));
+    let r = sx / sz;
+    let g = sums.len();
+    if g < 2 || sz == 0.0 {
+        return Estimate {
+            value: r,
+            ..Estimate::nan()
+        };
+    }
+    let gf = g as f64;
+    let v =
+        gf / (gf - 1.0) * sums.values().map(|(a, b)| (a - r * b).powi(2)).sum::<f64>() / (sz * sz);
+    let h = t_quantile(level, gf - 1.0) * v.sqrt();
+    Estimate {
+        value: r,
+        lo: r - h,
+        hi: r + h,
+    }
+}
+
 /// `stat` of the pooled samples with its experiment-level percentile bootstrap interval.
 pub fn bootstrap(
     data: &Clustered,
@@ -523,6 +557,52 @@ pub const DISTRIBUTION: [&str; 7] = [
     "p_gt_2mean",
     "p_gt_3mean",
 ];
+
+#[cfg(test)]
+mod ratio_tests {
+    use super::*;
+
+    /// The ratio estimator's interval agrees with the bootstrap of whole experiments: 60
+    /// experiments of 19 pairs whose scale varies from experiment to experiment.
+    #[test]
+    fn the_ratio_of_means_interval_matches_the_experiment_bootstrap() {
+        let mut rng = StdRng::seed_from_u64(3);
+        let (mut x, mut z, mut ex) = (Vec::new(), Vec::new(), Vec::new());
+        for g in 0..60u64 {
+            let scale = 0.5 + rng.random::<f64>();
+            for _ in 0..19 {
+                z.push(-scale * (1.0 - rng.random::<f64>()).ln());
+                x.push(-0.8 * scale * (1.0 - rng.random::<f64>()).ln());
+                ex.push(g);
+            }
+        }
+        let e = ratio_of_means(&x, &z, &ex, 0.95);
+        assert!((e.value - 0.8).abs() < 0.1, "{e:?}");
+        // The bootstrap: resample experiments, recompute the ratio.
+        let groups: Vec<Vec<usize>> = (0..60u64)
+            .map(|g| (0..ex.len()).filter(|&k| ex[k] == g).collect())
+            .collect();
+        let mut reps: Vec<f64> = (0..2000)
+            .map(|_| {
+                let (mut a, mut b) = (0.0, 0.0);
+                for _ in 0..60 {
+                    for &k in &groups[rng.random_range(0..60)] {
+                        a += x[k];
+                        b += z[k];
+                    }
+                }
+                a / b
+            })
+            .collect();
+        reps.sort_by(f64::total_cmp);
+        let (blo, bhi) = (reps[50], reps[1949]);
+        let (w, bw) = (e.hi - e.lo, bhi - blo);
+        assert!(
+            (w / bw - 1.0).abs() < 0.15,
+            "delta {w} against bootstrap {bw}"
+        );
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -151,6 +151,13 @@ pub struct Row {
     /// Ensemble spread (sd) of the surface height H, m: reported beside the interval, not
     /// in it, because depths are measured from each experiment's own surface.
     pub height_sd: f64,
+    /// Samples below zero (slightly tensile cells) of a normal component: kept in the mean,
+    /// left out of the exponential's fit and tests (which clipping them to zero would bias:
+    /// an atom at zero inflates Anderson-Darling).
+    pub negatives: usize,
+    /// Parametric-bootstrap replicates of the p-values: a bootstrap p-value cannot go below
+    /// 1 / (B + 1).
+    pub bootstrap: usize,
 }
 
 /// What the samples of an ensemble are grouped by: in Case 1 the points of a row are pooled
@@ -244,6 +251,9 @@ pub fn comparison_rows(
         };
         let centre = expected_stress(p, &base, x_pt);
         // One state per source of uncertainty, each moved by its spread.
+        // The point's horizontal position is known to D/2 (the particle sampled is the
+        // nearest one): where the stress varies along x (under a footing) that moves it.
+        let shifted_x = x_pt + 0.5 * p.diameter;
         let moved = [
             State {
                 porosity: n_mean + n_sd,
@@ -272,11 +282,13 @@ pub fn comparison_rows(
             let nn = x.len();
             let (m, sd, _) = mean_sd(&x);
             let expected = pick(&centre, comp) * vc;
-            let spread = moved
+            let along_x = pick(&expected_stress(p, &base, shifted_x), comp) * vc - expected;
+            let spread = (moved
                 .iter()
                 .map(|m| (pick(&expected_stress(p, m, x_pt), comp) * vc - expected).powi(2))
                 .sum::<f64>()
-                .sqrt();
+                + along_x.powi(2))
+            .sqrt();
             let (lo, hi) = if *comp == "sxz" {
                 // The normal-theory 95 % interval of the mean about the expected shear.
                 let h = (1.96 * sd / (nn as f64).sqrt()).max(spread);
@@ -289,11 +301,14 @@ pub fn comparison_rows(
             } else {
                 (Family::Exponential, None)
             };
-            // Normal components: a few slightly tensile values cannot enter an exponential.
-            let xf: Vec<f64> = if family == Family::Exponential {
-                x.iter().map(|v| v.max(0.0)).collect()
+            // Normal components: a few slightly tensile values cannot enter an exponential;
+            // they are counted and left out of its fit, not clipped to zero.
+            let (xf, negatives): (Vec<f64>, usize) = if family == Family::Exponential {
+                let kept: Vec<f64> = x.iter().copied().filter(|v| *v >= 0.0).collect();
+                let dropped = x.len() - kept.len();
+                (kept, dropped)
             } else {
-                x.clone()
+                (x.clone(), 0)
             };
             let ex: Vec<u64> = idx.iter().map(|&k| experiment[k]).collect();
             let clustered = Clustered::new(&x, &ex);
@@ -327,6 +342,8 @@ pub fn comparison_rows(
                     f64::NAN
                 },
                 within: m >= lo && m <= hi,
+                negatives,
+                bootstrap: p.fit.bootstrap,
                 fit,
                 aic_other,
                 height_sd,
@@ -386,6 +403,15 @@ pub fn comparison_frame(rows: &[Row]) -> Result<DataFrame, StatsError> {
         named(f(|r| r.fit.ks_pvalue_bootstrap), "ks_pvalue_bootstrap"),
         named(f(|r| r.ks_pvalue_clustered), "ks_pvalue_clustered"),
         named(f(|r| r.fit.ad_statistic), "ad_statistic"),
+        named(f(|r| r.fit.ad_pvalue_bootstrap), "ad_pvalue_bootstrap"),
+        Column::from(Series::new(
+            "negatives".into(),
+            rows.iter().map(|r| r.negatives as u64).collect::<Vec<_>>(),
+        )),
+        Column::from(Series::new(
+            "bootstrap".into(),
+            rows.iter().map(|r| r.bootstrap as u64).collect::<Vec<_>>(),
+        )),
         named(f(|r| r.fit.chi2_pvalue), "chi2_pvalue"),
         named(f(|r| r.fit.aic), "aic"),
         named(f(|r| r.aic_other), "aic_other"),
