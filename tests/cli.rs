@@ -655,6 +655,10 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         "C_k0.png",
         "backend rapier (preset fast)",
         "analysed by mesogeo",
+        "## Which law the data prefer",
+        "## Reliability of N neighbouring grains",
+        "## K₀ at the control points",
+        "ratio of means",
     ] {
         assert!(md.contains(section), "report.md lacks {section}");
     }

@@ -124,7 +124,13 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     // The row correlation needs a horizontally homogeneous field (Case 1 only) and the
     // per-disk stresses (an ensemble may have skipped them: `[output] tables`).
     let has_stress = !geo_io::find_parts(dir, "stress.parquet")?.is_empty();
-    let corr = if cfg.footing.is_none() && has_stress {
+    // Beyond the exponential (Case 1: under a footing each point has too few samples).
+    let laws = if cfg.footing.is_none() {
+        super::laws::point_laws(&samples_df, key)?
+    } else {
+        Vec::new()
+    };
+    let (corr, reliability) = if cfg.footing.is_none() && has_stress {
         let stress = geo_io::read_parts(dir, "stress.parquet")?;
         let mut points: Vec<(String, f64)> = cfg
             .control_points
@@ -136,9 +142,21 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
         }
         let d = cfg.particles.diameter;
         let margin = (cfg.stress.wall_margin_diameters * d).min(0.25 * cfg.domain.width);
-        correlation::row_correlations(&stress, &points, d, cfg.domain.width, margin)?
+        (
+            correlation::row_correlations(&stress, &points, d, cfg.domain.width, margin)?,
+            super::laws::reliability(
+                &stress,
+                &points,
+                &laws,
+                d,
+                cfg.domain.width,
+                margin,
+                &[10, 100],
+                0.2,
+            )?,
+        )
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     for c in &corr {
         figs.extend(figures::correlation_figure(c, out)?);
@@ -163,6 +181,7 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
             &rows,
         )?));
     }
+    md.push_str(&super::laws::markdown(&laws, &reliability));
     md.push_str(&super::k0::markdown(
         &super::k0::slab_k0(&summary)?,
         &super::k0::k0_rows(&samples_df, key)?,
@@ -182,6 +201,12 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
         &mut correlation::correlation_frame(&corr)?,
         &out.join("correlation.parquet"),
     )?;
+    if !laws.is_empty() {
+        geo_io::write_parquet_atomic(
+            &mut super::laws::laws_frame(&laws)?,
+            &out.join("laws.parquet"),
+        )?;
+    }
     geo_io::write_text_atomic(&out.join("report.md"), &md)?;
     geo_io::write_parquet_atomic(&mut df, &out.join("comparison.parquet"))?;
     Ok(Analysis {

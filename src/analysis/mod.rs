@@ -10,6 +10,7 @@ pub mod correlation;
 pub mod figures;
 pub mod inventory;
 pub mod k0;
+pub mod laws;
 pub mod outcomes;
 pub mod report;
 pub mod samples;

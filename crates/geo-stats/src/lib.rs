@@ -17,6 +17,7 @@ pub mod cluster;
 pub mod compare;
 pub mod correlation;
 pub mod fit;
+pub mod laws;
 pub mod reliability;
 pub mod tables;
 pub mod theory;
