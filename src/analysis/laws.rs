@@ -478,3 +478,65 @@ pub fn laws_frame(laws: &[PointLaws]) -> Result<DataFrame, ReportError> {
     let n = cols[0].len();
     DataFrame::new(n, cols).map_err(|e| ReportError::Table(e.to_string()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows of 100 grains whose Σzz is a moving sum of four exponentials (correlation 0.75,
+    /// 0.5, 0.25 at lags 1-3, none beyond; the marginal a Gamma of shape 4): the variance
+    /// ratio of 10 neighbours is 1 + 2 (0.9 0.75 + 0.8 0.5 + 0.7 0.25) = 3.5, and the
+    /// ensemble's own sums exceed 1.2 N mean about as often as the correlated Gamma says,
+    /// far more often than 10 independent grains of that marginal would.
+    #[test]
+    fn correlated_neighbours_are_summed_as_measured() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let (d, width) = (0.01, 1.02);
+        let (mut ex, mut x, mut depth, mut szz) = (vec![], vec![], vec![], vec![]);
+        for g in 0..200u64 {
+            let e: Vec<f64> = (0..103)
+                .map(|_| -(1.0 - rng.random::<f64>()).ln())
+                .collect();
+            for i in 0..100 {
+                ex.push(g as f64);
+                x.push(-0.495 + i as f64 * d);
+                depth.push(0.29);
+                szz.push(e[i..i + 4].iter().sum());
+            }
+        }
+        let col = |n: &str, v: Vec<f64>| Column::from(Series::new(n.into(), v));
+        let stress = DataFrame::new(
+            x.len(),
+            vec![
+                col("experiment", ex),
+                col("x", x),
+                col("depth", depth),
+                col("szz", szz),
+            ],
+        )
+        .unwrap();
+        let r = reliability(
+            &stress,
+            &[("R".into(), 0.29)],
+            &[],
+            d,
+            width,
+            0.0,
+            &[10],
+            0.2,
+        )
+        .unwrap();
+        let r = &r[0];
+        assert!((r.variance_ratio - 3.5).abs() < 0.2, "{r:?}");
+        assert!(r.windows > 10_000, "{r:?}");
+        let (lo, hi) = (r.empirical.lo, r.empirical.hi);
+        assert!(
+            (r.correlated_gamma - r.empirical.value).abs() < 0.03,
+            "correlated {} against empirical [{lo}, {hi}]",
+            r.correlated_gamma
+        );
+        let independent = gamma_sf(40.0, 1.2);
+        assert!(independent < lo, "independent {independent}: {r:?}");
+    }
+}

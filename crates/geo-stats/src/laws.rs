@@ -434,7 +434,7 @@ mod tests {
     fn the_two_part_law_recovers_its_fraction_and_shape_and_wins_on_its_data() {
         let (x, ex) = sample("two-part", 2);
         let t = fit_two_part(&x, &ex, 0.1, 0.95).unwrap();
-        assert!(t.w.lo < 0.1 && 0.1 < t.w.hi + 0.01, "{:?}", t.w);
+        assert!(t.w.lo < 0.1 && 0.1 < t.w.hi, "{:?}", t.w);
         assert!(t.shape.lo < 1.7 && 1.7 < t.shape.hi, "{:?}", t.shape);
         assert_eq!(choice(&x, &ex), 2, "{:?}", aics(&x, &ex));
     }
