@@ -327,7 +327,7 @@ pub fn markdown(laws: &[PointLaws], rel: &[Reliability]) -> String {
              rattlers, and negative values are counted and left out): the **exponential** \
              (mean m; the study's eq. 2), the **Gamma** (shape k, scale theta; k = 1 is the \
              exponential; k with its cluster-robust 95 % interval) and the **two-part** law \
-             (a fraction w of values below t = {THRESHOLD_OF_MEAN} m, m the mean, uniform there, and a \
+             (a fraction w of values below t = {THRESHOLD_OF_MEAN} x the sample mean, uniform there, and a \
              Gamma truncated at t above). The preferred law is the simplest within 2 AIC of \
              the least. KS p-values at n_eff. The choice is accounted for: the law preferred \
              on the even experiments is tested on the odd ones (\"held-out KS p\").\n\n\
