@@ -428,7 +428,8 @@ where
                     .label(label.as_str())
                     .legend(move |(x, y)| Circle::new((x + key / 2, y), dot, c.filled()));
             }
-            Layer::ErrorBars { points, label } => {
+            Layer::ErrorBars { points, label } | Layer::ErrorBarsX { points, label } => {
+                let horizontal = matches!(l, Layer::ErrorBarsX { .. });
                 let c = colours[next % colours.len()];
                 next += 1;
                 let mut bars = Vec::new();
@@ -438,35 +439,13 @@ where
                         continue;
                     };
                     dots.push((x, y));
-                    if let (Some(lo), Some(hi)) = (fig.ty(lo), fig.ty(hi)) {
-                        bars.push(PathElement::new(
-                            [(x, lo), (x, hi)],
-                            c.stroke_width(pxu(1.0)),
-                        ));
-                    }
-                }
-                chart.draw_series(bars).map_err(e)?;
-                chart
-                    .draw_series(dots.into_iter().map(|p| Circle::new(p, dot, c.filled())))
-                    .map_err(e)?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| Circle::new((x + key / 2, y), dot, c.filled()));
-            }
-            Layer::ErrorBarsX { points, label } => {
-                let c = colours[next % colours.len()];
-                next += 1;
-                let mut bars = Vec::new();
-                let mut dots = Vec::new();
-                for &(x, y, lo, hi) in points {
-                    let (Some(x), Some(y)) = (fig.tx(x), fig.ty(y)) else {
-                        continue;
+                    let ends = if horizontal {
+                        fig.tx(lo).zip(fig.tx(hi)).map(|(a, b)| [(a, y), (b, y)])
+                    } else {
+                        fig.ty(lo).zip(fig.ty(hi)).map(|(a, b)| [(x, a), (x, b)])
                     };
-                    dots.push((x, y));
-                    if let (Some(lo), Some(hi)) = (fig.tx(lo), fig.tx(hi)) {
-                        bars.push(PathElement::new(
-                            [(lo, y), (hi, y)],
-                            c.stroke_width(pxu(1.0)),
-                        ));
+                    if let Some(ends) = ends {
+                        bars.push(PathElement::new(ends, c.stroke_width(pxu(1.0))));
                     }
                 }
                 chart.draw_series(bars).map_err(e)?;
