@@ -181,7 +181,9 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
             &rows,
         )?));
     }
-    md.push_str(&super::laws::markdown(&laws, &reliability));
+    if cfg.footing.is_none() {
+        md.push_str(&super::laws::markdown(&laws, &reliability));
+    }
     md.push_str(&super::k0::markdown(
         &super::k0::slab_k0(&summary)?,
         &super::k0::k0_rows(&samples_df, key)?,
