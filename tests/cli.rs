@@ -123,7 +123,7 @@ fn bad_input_names_the_field_and_leaves_no_output() {
             err.contains(needle),
             "{extra:?}: stderr does not name {needle}: {err}"
         );
-        assert_eq!(err.trim().lines().count(), 1, "one-line error: {err}");
+        assert_eq!(common::error_lines(&err), 1, "one-line error: {err}");
         assert!(
             !out.join("summary.parquet").exists(),
             "{extra:?} left output"
@@ -1065,7 +1065,7 @@ fn exit_codes_tell_failures_apart() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(*code), "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert_eq!(common::error_lines(&err), 1, "{args:?}: {err}");
         assert!(!err.contains("struct "), "{args:?}: {err}");
         let os = "(os error";
         assert!(err.matches(os).count() <= 1, "{args:?}: {err}");

@@ -184,10 +184,14 @@ pub fn analyze(dir: &Path, out: &Path, bootstrap: usize) -> Result<Analysis, Ana
     if cfg.footing.is_none() {
         md.push_str(&super::laws::markdown(&laws, &reliability));
     }
-    md.push_str(&super::k0::markdown(
-        &super::k0::slab_k0(&summary)?,
-        &super::k0::k0_rows(&samples_df, key)?,
-    ));
+    // K₀ is the at-rest coefficient: Case 1's (under a footing the stress state section
+    // reports s and the principal rotation instead).
+    if cfg.footing.is_none() {
+        md.push_str(&super::k0::markdown(
+            &super::k0::slab_k0(&summary)?,
+            &super::k0::k0_rows(&samples_df, key)?,
+        ));
+    }
     md.push_str(&outcomes::markdown(&footing_outcomes));
     if unreached > 0 {
         md.push_str(&format!(

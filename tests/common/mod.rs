@@ -98,3 +98,14 @@ pub fn part_entries(dir: &std::path::Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// The lines of stderr that are not progress: a run logs a line every 2 s of wall time
+/// when stderr is not a terminal (`mesogeo: step ...`), which a slow machine reaches before
+/// a failure; the failure itself must be one line.
+pub fn error_lines(stderr: &str) -> usize {
+    stderr
+        .trim()
+        .lines()
+        .filter(|l| !l.starts_with("mesogeo: step "))
+        .count()
+}
