@@ -55,14 +55,23 @@ fn has_vtk() -> bool {
         .is_ok_and(|s| s.success())
 }
 
+/// Whether Python's vtk is there; outside CI a test without it is skipped with a message,
+/// in CI it must be (`.ci/run` installs it).
+fn vtk_or_skip() -> bool {
+    if has_vtk() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must have Python's vtk (.ci/run installs it)"
+    );
+    eprintln!("skipped: python3 -c 'import vtk' failed (pip install vtk)");
+    false
+}
+
 #[test]
 fn vtk_files_read_back_in_vtk() {
-    if !has_vtk() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must have Python's vtk (.ci/run installs it)"
-        );
-        eprintln!("skipped: python3 -c 'import vtk' failed (pip install vtk)");
+    if !vtk_or_skip() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
@@ -139,12 +148,7 @@ print("ok")
 /// the loaded packing) as a ParaView collection.
 #[test]
 fn a_footing_run_writes_the_footing_and_its_states() {
-    if !has_vtk() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must have Python's vtk"
-        );
-        eprintln!("skipped: python3 -c 'import vtk' failed (pip install vtk)");
+    if !vtk_or_skip() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

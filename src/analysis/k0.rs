@@ -31,10 +31,7 @@ pub fn k0_rows(samples: &DataFrame, key: &str) -> Result<Vec<K0Row>, ReportError
     let points = geo_io::column_str(samples, key, file)?;
     let sxx = geo_io::column_f64(samples, "sxx", file)?;
     let szz = geo_io::column_f64(samples, "szz", file)?;
-    let ex: Vec<u64> = geo_io::column_f64(samples, "experiment", file)?
-        .into_iter()
-        .map(|e| e as u64)
-        .collect();
+    let ex = super::samples::experiment_ids(samples);
     let mut names = points.clone();
     names.sort();
     names.dedup();

@@ -70,10 +70,7 @@ fn cdfs(mean: f64, g: GammaFit, t: TwoPartFit) -> [Cdf; 3] {
 pub fn point_laws(samples: &DataFrame, key: &str) -> Result<Vec<PointLaws>, ReportError> {
     let file = Path::new("samples.parquet");
     let points = geo_io::column_str(samples, key, file)?;
-    let ex_all: Vec<u64> = geo_io::column_f64(samples, "experiment", file)?
-        .into_iter()
-        .map(|e| e as u64)
-        .collect();
+    let ex_all = super::samples::experiment_ids(samples);
     let mut names = points.clone();
     names.sort();
     names.dedup();

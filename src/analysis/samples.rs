@@ -23,6 +23,16 @@ pub use geo_stats::compare::group_key;
 /// per value of column `key` (`point` or `row`), in name order, each group clustered by
 /// experiment for experiment-level intervals (samples without an `experiment` column are
 /// each their own experiment).
+/// The `experiment` label of every row of `samples` (each row its own experiment when the
+/// column is missing).
+pub fn experiment_ids(samples: &DataFrame) -> Vec<u64> {
+    let file = Path::new("samples.parquet");
+    match geo_io::column_f64(samples, geo_core::schema::samples::EXPERIMENT, file) {
+        Ok(v) => v.into_iter().map(|e| e as u64).collect(),
+        Err(_) => (0..samples.height() as u64).collect(),
+    }
+}
+
 pub fn clustered_by_point(
     samples: &DataFrame,
     key: &str,
@@ -31,11 +41,7 @@ pub fn clustered_by_point(
     let file = Path::new("samples.parquet");
     let points = geo_io::column_str(samples, key, file)?;
     let values = geo_io::column_f64(samples, comp, file)?;
-    let ex: Vec<u64> =
-        match geo_io::column_f64(samples, geo_core::schema::samples::EXPERIMENT, file) {
-            Ok(v) => v.into_iter().map(|e| e as u64).collect(),
-            Err(_) => (0..values.len() as u64).collect(),
-        };
+    let ex = experiment_ids(samples);
     let mut names = points.clone();
     names.sort();
     names.dedup();
