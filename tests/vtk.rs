@@ -55,6 +55,21 @@ fn has_vtk() -> bool {
         .is_ok_and(|s| s.success())
 }
 
+/// Runs a Python check script with its arguments; it must succeed.
+fn python_check(script: &str, args: &[&std::ffi::OsStr]) {
+    let o = Command::new("python3")
+        .args(["-c", script])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// Whether Python's vtk is there; outside CI a test without it is skipped with a message,
 /// in CI it must be (`.ci/run` installs it).
 fn vtk_or_skip() -> bool {
@@ -92,21 +107,16 @@ fn vtk_files_read_back_in_vtk() {
         .unwrap()
         .height();
     let check = |dir: &std::path::Path| {
-        let o = Command::new("python3")
-            .args(["-c", CHECK])
-            .arg(dir.join("disks.vtp"))
-            .arg(dir.join("contacts.vtp"))
-            .arg("60")
-            .arg(contacts.to_string())
-            .arg(dir.join("box.vtp"))
-            .arg("0.1")
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
+        python_check(
+            CHECK,
+            &[
+                dir.join("disks.vtp").as_os_str(),
+                dir.join("contacts.vtp").as_os_str(),
+                "60".as_ref(),
+                contacts.to_string().as_ref(),
+                dir.join("box.vtp").as_os_str(),
+                "0.1".as_ref(),
+            ],
         );
     };
     check(&out);
@@ -166,17 +176,8 @@ fn a_footing_run_writes_the_footing_and_its_states() {
         "particles.friction_angle=0.0",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = Command::new("python3")
-        .args(["-c", CHECK_FOOTING])
-        .arg(&out)
-        .arg("0.04")
-        .arg("300")
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
+    python_check(
+        CHECK_FOOTING,
+        &[out.as_os_str(), "0.04".as_ref(), "300".as_ref()],
     );
 }

@@ -76,6 +76,11 @@ fn sandwich_00(h: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> f64 {
     v
 }
 
+/// The Gamma law of shape k and scale theta (statrs takes the rate 1 / theta).
+fn gamma_law(shape: f64, scale: f64) -> Option<Gamma> {
+    Gamma::new(shape, 1.0 / scale).ok()
+}
+
 /// A Gamma law fitted to positive values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GammaFit {
@@ -90,15 +95,12 @@ impl GammaFit {
     pub fn aic(&self) -> f64 {
         4.0 - 2.0 * self.log_likelihood
     }
-    fn law(&self) -> Option<Gamma> {
-        Gamma::new(self.shape.value, 1.0 / self.scale).ok()
-    }
     pub fn cdf(&self, x: f64) -> f64 {
-        self.law().map_or(f64::NAN, |g| g.cdf(x.max(0.0)))
+        gamma_law(self.shape.value, self.scale).map_or(f64::NAN, |g| g.cdf(x.max(0.0)))
     }
     /// P(X > x).
     pub fn sf(&self, x: f64) -> f64 {
-        self.law().map_or(f64::NAN, |g| g.sf(x.max(0.0)))
+        gamma_law(self.shape.value, self.scale).map_or(f64::NAN, |g| g.sf(x.max(0.0)))
     }
 }
 
@@ -174,15 +176,12 @@ impl TwoPartFit {
     pub fn aic(&self) -> f64 {
         6.0 - 2.0 * self.log_likelihood
     }
-    fn gamma(&self) -> Option<Gamma> {
-        Gamma::new(self.shape.value, 1.0 / self.scale).ok()
-    }
     pub fn cdf(&self, x: f64) -> f64 {
         let t = self.threshold;
         if x < t {
             return self.w.value * x.max(0.0) / t;
         }
-        self.gamma().map_or(f64::NAN, |g| {
+        gamma_law(self.shape.value, self.scale).map_or(f64::NAN, |g| {
             let above = (g.cdf(x) - g.cdf(t)) / g.sf(t);
             self.w.value + (1.0 - self.w.value) * above
         })
