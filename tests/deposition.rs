@@ -36,7 +36,7 @@ fn a_soft_deposition_ends_at_rest_at_full_stiffness() {
         panic!("a DEM pour reports DEM settings");
     };
     assert!(
-        (dt / crit - 0.375).abs() < 1e-9,
+        (dt / crit - 1.0).abs() < 1e-9,
         "dt {dt} against critical {crit}"
     );
 }

@@ -6,6 +6,8 @@
 mod common;
 
 use common::{no_progress, small_scene};
+use mesogeo::geo_sim::backend::dem::DemBackend;
+use mesogeo::geo_sim::generate::pour_cloud;
 use mesogeo::geo_sim::scene::pour::pour;
 
 const CASES: &[(&str, &[&str])] = &[
@@ -82,27 +84,28 @@ fn every_extreme_ends_sound_or_with_a_clear_error() {
     }
 }
 
-/// The DEM at 0.5x and 1x its critical step (2x is refused when configured): the step at the
-/// limit blows up and is reported with the step where it did; half of it either settles or
-/// says it did not, naming the time step as a cause.
+/// The DEM at 0.5x and 1x one contact's critical step (above it is refused when configured):
+/// the step at that limit blows up and is reported with the step where it did; half of it
+/// (the lattice's limit, about) either settles or says it did not, naming the time step.
 #[test]
 fn dem_near_the_critical_step_is_caught() {
-    let at = |safety: &str| {
-        let cfg = small_scene(
-            60,
-            0.08,
-            &[
-                "backend.kind=\"dem\"",
-                "particles.youngs_modulus=1e7",
-                &format!("backend.safety_factor={safety}"),
-                "settle.max_sim_time=1.0",
-            ],
-        );
-        pour(&cfg, 1, &mut no_progress())
+    let sets = [
+        "backend.kind=\"dem\"",
+        "particles.youngs_modulus=1e7",
+        "settle.max_sim_time=1.0",
+    ];
+    let probe = small_scene(60, 0.08, &sets);
+    let cloud = pour_cloud(&probe, 1).unwrap();
+    let pair = DemBackend::new(&probe, &cloud, 1).unwrap().dt_pair_limit();
+    let at = |fraction: f64| {
+        let dt = format!("backend.dt={}", fraction * pair);
+        let mut all = sets.to_vec();
+        all.push(&dt);
+        pour(&small_scene(60, 0.08, &all), 1, &mut no_progress())
     };
-    let e = at("1.0").unwrap_err().to_string();
+    let e = at(1.0).unwrap_err().to_string();
     assert!(e.contains("blow-up") && e.contains("at step"), "{e}");
-    match at("0.5") {
+    match at(0.5) {
         Ok(out) => assert!(out.snapshot.is_finite()),
         Err(e) => {
             let m = e.to_string();
@@ -116,7 +119,8 @@ fn dem_near_the_critical_step_is_caught() {
 
 /// Every preset of both backends pours and settles over the whole restitution range: on
 /// the DEM the dashpot shrinks the stable step (to 0.41 of the undamped one at e = 0), and
-/// the step follows.
+/// the step follows. Perfectly elastic grains come to rest slowly: rapier `balanced` at
+/// e = 1 takes 9.7 s simulated on this seed, hence 20 s there.
 #[test]
 fn every_preset_is_stable_from_restitution_0_to_1() {
     for kind in ["rapier", "dem"] {
@@ -127,6 +131,9 @@ fn every_preset_is_stable_from_restitution_0_to_1() {
                     format!("backend.preset=\"{preset}\""),
                     format!("particles.restitution={e}"),
                 ];
+                if e == 1.0 {
+                    sets.push("settle.max_sim_time=20.0".into());
+                }
                 if kind == "dem" {
                     sets.push("particles.youngs_modulus=1e7".into());
                 }

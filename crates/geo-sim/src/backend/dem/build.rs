@@ -28,22 +28,24 @@ impl DemBackend {
             .collect();
         let m_min = m.iter().cloned().fold(f64::INFINITY, f64::min);
         let frictional = mu > 0.0 || law.mu_floor > 0.0 || law.mu_wall > 0.0;
-        let dt_critical = critical_step(&law, 0.5 * m_min, frictional);
-        // Fractions of the damped critical step: 0.375 of it at the default restitution
-        // 0.5 is the 0.3 of the undamped step these presets were measured at.
+        // The step is a fraction of the stiffest packing mode's limit (a triangular lattice's,
+        // `law::LATTICE_MODE`); one pair's limit, longer, is what a configured dt may not pass.
+        let dt_critical = critical_step(&law, 0.5 * m_min, frictional, LATTICE_MODE);
+        let dt_pair = critical_step(&law, 0.5 * m_min, frictional, 1.0);
         let safety = b.safety_factor.unwrap_or(match b.preset {
-            Preset::Fast => 0.375,
-            Preset::Balanced => 0.25,
-            Preset::Accurate => 0.125,
+            Preset::Fast => 1.0,
+            Preset::Balanced => 0.6,
+            Preset::Accurate => 0.3,
         });
         let dt = match b.dt {
-            Some(dt) if dt > dt_critical => {
+            Some(dt) if dt > dt_pair => {
                 return Err(ConfigError::OutOfRange {
                     field: "backend.dt".into(),
                     value: dt.to_string(),
                     allowed: format!(
-                        "at most the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta) = \
-                         {dt_critical:.3e} s of the dem backend at this E, D and restitution"
+                        "at most one contact's damped critical step (2 / omega)(sqrt(1 + \
+                         zeta^2) - zeta) = {dt_pair:.3e} s of the dem backend at this E, D and \
+                         restitution (a packing's stiffest mode needs less: {dt_critical:.3e} s)"
                     ),
                 }
                 .into());
@@ -91,6 +93,7 @@ impl DemBackend {
             dt,
             time: 0.0,
             dt_critical,
+            dt_critical_pair: dt_pair,
             safety,
             local_damping: b.local_damping.unwrap_or(0.05),
             skin,
@@ -108,9 +111,16 @@ impl DemBackend {
         Ok(b)
     }
 
-    /// The critical step at the scene's stiffness, s.
+    /// The critical step of a packing's stiffest mode at the scene's stiffness (what
+    /// `backend.safety_factor` is a fraction of), s.
     pub fn dt_critical(&self) -> f64 {
         self.dt_critical
+    }
+
+    /// One contact's critical step, s: longer than `dt_critical` by the lattice's factor
+    /// (about 2.0 at restitution 0.5); a configured `backend.dt` above it is refused.
+    pub fn dt_pair_limit(&self) -> f64 {
+        self.dt_critical_pair
     }
 
     /// Sets YADE's local damping coefficient d (0 <= d < 1).

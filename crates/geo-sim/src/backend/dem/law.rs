@@ -69,20 +69,31 @@ pub fn damped_step_limit(omega: f64, zeta: f64) -> f64 {
     2.0 / omega * ((1.0 + zeta * zeta).sqrt() - zeta)
 }
 
+/// How much faster than one pair the stiffest mode of a packing of equal disks rings: the
+/// triangular lattice (the densest packing, six contacts a disk) has its highest mode at
+/// omega^2 = 6 k / m = 3 k / m_eff (the M point of its dynamical matrix, verified by
+/// `tests::the_triangular_lattice_rings_sqrt3_faster`), and its dashpots scale alike, so
+/// both omega and zeta are sqrt(3) times a pair's.
+pub const LATTICE_MODE: f64 = 1.732_050_807_568_877_2;
+
 /// The critical step of a contact between two disks of effective mass `m_eff` (kg per m
 /// of thickness), s: the smaller of the normal mode's (k_n on m_eff, damping ratio zeta)
 /// and, where the contact carries friction (`tangential`), the tangential mode's (k_t on
 /// m_eff / 3, since rolling adds r^2 / I = 2 / m per disk to 1 / m; its ratio is
-/// zeta_t = c_t / (2 sqrt(m_t k_t)) with c_t the tangential dashpot).
-pub fn critical_step(law: &Law, m_eff: f64, tangential: bool) -> f64 {
-    let normal = damped_step_limit((law.kn / m_eff).sqrt(), law.zeta);
+/// zeta_t = c_t / (2 sqrt(m_t k_t)) with c_t the tangential dashpot). `mode` scales both
+/// omega and zeta: 1 for one pair, `LATTICE_MODE` for the stiffest mode of a packing.
+pub fn critical_step(law: &Law, m_eff: f64, tangential: bool, mode: f64) -> f64 {
+    let normal = damped_step_limit(mode * (law.kn / m_eff).sqrt(), mode * law.zeta);
     if !tangential || law.kt <= 0.0 {
         return normal;
     }
     let m_t = m_eff / 3.0;
     let c_t = law.tangential_damping * 2.0 * law.zeta * (m_eff * law.kn).sqrt();
     let zeta_t = c_t / (2.0 * (m_t * law.kt).sqrt());
-    normal.min(damped_step_limit((law.kt / m_t).sqrt(), zeta_t))
+    normal.min(damped_step_limit(
+        mode * (law.kt / m_t).sqrt(),
+        mode * zeta_t,
+    ))
 }
 
 /// What one contact evaluation gives.
@@ -137,6 +148,42 @@ pub fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dynamical matrix of a triangular lattice of unit masses and unit normal springs,
+    /// D(q) = 2 sum_j (1 - cos q.a_j) n_j n_j^T over its three bond directions: its largest
+    /// eigenvalue over the Brillouin zone is 6 (omega^2 = 6 k / m against a pair's 2 k / m).
+    #[test]
+    fn the_triangular_lattice_rings_sqrt3_faster() {
+        let bonds: Vec<[f64; 2]> = (0..3)
+            .map(|j| {
+                let a = j as f64 * std::f64::consts::PI / 3.0;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let mut top: f64 = 0.0;
+        let n = 240;
+        for i in 0..n {
+            for k in 0..n {
+                // q over a square wider than the zone (|q| up to 2 pi / a in each axis).
+                let q = [
+                    (i as f64 / n as f64 - 0.5) * 4.0 * std::f64::consts::PI,
+                    (k as f64 / n as f64 - 0.5) * 4.0 * std::f64::consts::PI,
+                ];
+                let mut d = [0.0; 3]; // xx, xy, yy
+                for b in &bonds {
+                    let w = 2.0 * (1.0 - (q[0] * b[0] + q[1] * b[1]).cos());
+                    d[0] += w * b[0] * b[0];
+                    d[1] += w * b[0] * b[1];
+                    d[2] += w * b[1] * b[1];
+                }
+                let mean = 0.5 * (d[0] + d[2]);
+                let half = (0.25 * (d[0] - d[2]).powi(2) + d[1] * d[1]).sqrt();
+                top = top.max(mean + half);
+            }
+        }
+        assert!(top <= 6.0 + 1e-12 && top > 5.99, "largest eigenvalue {top}");
+        assert!((LATTICE_MODE * LATTICE_MODE - 3.0).abs() < 1e-15);
+    }
 
     #[test]
     fn restitution_of_the_dashpot() {

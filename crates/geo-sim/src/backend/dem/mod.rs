@@ -10,12 +10,16 @@
 //! zeta on the effective mass m_eff, which the leapfrog integrates stably only for
 //! dt < (2 / omega)(sqrt(1 + zeta^2) - zeta), omega = sqrt(k_n / m_eff) (`law::
 //! damped_step_limit`: the dashpot shrinks it, to 0.41 of 2 / omega at restitution 0), and
-//! likewise for its tangential spring and dashpot. With m_eff,min = m_min / 2 (two of the
-//! lightest disks) the smaller of the two is the critical step; the step is
-//! `safety_factor` times it, and a configured `backend.dt` above it is refused. A packing's
-//! stiffest mode rings faster than one pair (sqrt(3) times for a triangular lattice of
-//! normal springs), which is why the presets keep to 0.375 of it or less.
-//!
+//! likewise for its tangential spring and dashpot. A packing's stiffest mode rings faster
+//! than one pair: the triangular lattice's (six contacts a disk) at sqrt(3) times the
+//! pair's omega and zeta (`law::LATTICE_MODE`), which shrinks the limit by a factor that
+//! grows with the damping (0.58 undamped, 0.50 at restitution 0.5, 0.37 at 0). With
+//! m_eff,min = m_min / 2 (two of the lightest disks) that lattice limit is the critical
+//! step and the step is `safety_factor` times it; a configured `backend.dt` above one
+//! pair's limit is refused. Measured on the Case 1 pour: 0.9 of it at restitution 0.5
+//! (0.45 of the pair's limit) gives the packings of a step 0.83 times as long, and at
+//! restitution 0, 1.2 of it keeps a small pile jittering (`docs/benchmarks/dem-settle.md`).
+
 //! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
 //! its sum is complete; on several threads the disks are cut into one contiguous chunk per
@@ -36,7 +40,7 @@ use geo_core::{Boundary, Contact, Disk, Domain, Footing, Partner, Snapshot};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use self::kernel::*;
-use self::law::{Law, critical_step, damping_ratio, evaluate};
+use self::law::{LATTICE_MODE, Law, critical_step, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use self::state::{Body, DemFooting, Kin, WallState};
 use self::sweep::Layout;
@@ -96,6 +100,7 @@ pub struct DemBackend {
     /// Simulated time, s (the step changes with the stiffness scale).
     time: f64,
     dt_critical: f64,
+    dt_critical_pair: f64,
     safety: f64,
     local_damping: f64,
     skin: f64,

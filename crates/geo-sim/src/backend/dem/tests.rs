@@ -64,8 +64,19 @@ fn head_on_collision_restitution_matches_the_damping() {
 fn a_step_above_the_critical_one_is_refused() {
     let cfg = scene(&[]);
     let cloud = pour_cloud(&cfg, 1).unwrap();
-    let crit = DemBackend::new(&cfg, &cloud, 1).unwrap().dt_critical();
-    let bad = scene(&[&format!("backend.dt={}", 2.0 * crit)]);
+    let b = DemBackend::new(&cfg, &cloud, 1).unwrap();
+    let (lattice, pair) = (b.dt_critical(), b.dt_pair_limit());
+    // At restitution 0.5 a frictional packing's limit is 0.45 of a pair's (the tangential
+    // modes', `law::LATTICE_MODE`).
+    assert!((lattice / pair - 0.4527).abs() < 1e-3, "{lattice} / {pair}");
+    assert!(
+        (b.dt / lattice - 1.0).abs() < 1e-12,
+        "fast: at the lattice limit"
+    );
+    // Between the two limits a configured step is the user's call; above the pair's, refused.
+    let between = scene(&[&format!("backend.dt={}", 0.99 * pair)]);
+    assert!(DemBackend::new(&between, &cloud, 1).is_ok());
+    let bad = scene(&[&format!("backend.dt={}", 1.01 * pair)]);
     let e = DemBackend::new(&bad, &cloud, 1).err().unwrap().to_string();
     assert!(e.contains("backend.dt") && e.contains("critical"), "{e}");
 }
@@ -203,7 +214,7 @@ fn the_damped_step_limit_is_sharp() {
         }];
         let mut b = DemBackend::new(&probe, &cloud, 0).unwrap();
         // Past the configurable limit (the pair's), so set directly.
-        b.dt = fraction * std::f64::consts::SQRT_2 * b.dt_critical();
+        b.dt = fraction * std::f64::consts::SQRT_2 * b.dt_pair_limit();
         b.step(3000);
         let mut late: f64 = 0.0;
         for _ in 0..200 {
