@@ -15,10 +15,11 @@ pub enum BackendArg {
 /// `--preset`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PresetArg {
-    /// The cheapest settings (docs/backends.md says what they cost in accuracy).
+    /// The cheapest settings: on rapier, means only (docs/backends.md says what they cost).
     Fast,
+    /// On rapier, tuned to the DEM's packing and stresses: the preset for ensembles.
     Balanced,
-    /// The most careful settings.
+    /// The smallest steps (on rapier the stiffest contacts, at the nominal friction).
     Accurate,
 }
 

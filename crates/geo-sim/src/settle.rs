@@ -467,6 +467,7 @@ mod tests {
                     natural_frequency: 0.0,
                     stiffness_ratio: 0.0,
                     stiffness_number: 0.0,
+                    friction_scale: 1.0,
                 },
             }
         }

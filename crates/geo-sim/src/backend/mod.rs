@@ -90,9 +90,12 @@ pub enum BackendSettings {
         stiffness_ratio: f64,
         /// 2 pi f dt / iterations: rapier is stable while it stays below about 4.
         stiffness_number: f64,
+        /// Factor on the Coulomb coefficients handed to rapier.
+        friction_scale: f64,
     },
     Dem {
-        /// Critical step 2 sqrt(m_eff,min / k_n), s, and dt over it.
+        /// Damped critical step of a packing's stiffest mode (`dem::law::LATTICE_MODE`), s,
+        /// and dt over it.
         dt_critical: f64,
         safety_factor: f64,
         /// Tangential stiffness, N/m; tangential over normal dashpot; local damping.
@@ -120,11 +123,13 @@ impl Settings {
                 natural_frequency,
                 stiffness_ratio,
                 stiffness_number,
+                friction_scale,
             } => v.extend([
                 ("iterations", f64::from(iterations)),
                 ("natural_frequency", natural_frequency),
                 ("stiffness_ratio", stiffness_ratio),
                 ("stiffness_number", stiffness_number),
+                ("friction_scale", friction_scale),
             ]),
             BackendSettings::Dem {
                 dt_critical,

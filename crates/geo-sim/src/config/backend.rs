@@ -26,8 +26,23 @@ pub struct BackendConfig {
     /// Damping ratio of rapier's contact regularisation (overrides the preset).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// rapier: re-use a contact pair's manifold while the pair moved less than 0.05 D
+    /// (rapier's `contact_recycling`; default true, rapier's: a recycled manifold keeps its
+    /// normal and points, `docs/backends.md`).
+    #[serde(default)]
+    pub contact_recycling: Option<bool>,
+    /// rapier: solve friction in the biased (position-correcting) pass too (rapier's
+    /// `friction_in_bias_pass`, default false).
+    #[serde(default)]
+    pub friction_in_bias_pass: Option<bool>,
+    /// rapier: factor on every Coulomb coefficient handed to rapier (disks, floor, walls),
+    /// default 1: its few solver iterations do not mobilise the friction a converged
+    /// contact law would, and the packing comes out denser (`docs/backends.md`).
+    #[serde(default)]
+    pub friction_scale: Option<f64>,
     /// DEM: time step over the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta)
-    /// of the lightest pair (`backend::dem::law::critical_step`; overrides the preset).
+    /// of a packing's stiffest mode (`backend::dem::law::LATTICE_MODE`; overrides the
+    /// preset's 1 / 0.6 / 0.3).
     #[serde(default)]
     pub safety_factor: Option<f64>,
     /// DEM: YADE's non-viscous local damping d (`f *= 1 - d sgn(f v)`), default 0.05:
@@ -69,6 +84,9 @@ impl Default for BackendConfig {
             iterations: None,
             stability_fraction: None,
             damping_ratio: None,
+            contact_recycling: None,
+            friction_in_bias_pass: None,
+            friction_scale: None,
             safety_factor: None,
             local_damping: None,
             tangential_ratio: None,
@@ -131,6 +149,9 @@ impl BackendConfig {
         }
         if let Some(z) = b.damping_ratio {
             check("backend.damping_ratio", z, 0.0, 100.0, "0 to 100")?;
+        }
+        if let Some(f) = b.friction_scale {
+            check("backend.friction_scale", f, 0.0, 10.0, "0 to 10")?;
         }
         if let Some(f) = b.safety_factor {
             check("backend.safety_factor", f, 1e-4, 1.0, "1e-4 to 1")?;

@@ -87,12 +87,22 @@ impl RapierBackend {
         // cap / erp_inv_dt (~17 um at the fast preset) into a slow creep, and impacts leave
         // overlaps of 0.1-0.2 D behind (measured on a 300-disk pile).
         ip.normalized_max_corrective_velocity = Real::MAX;
+        if let Some(r) = cfg.backend.contact_recycling {
+            ip.contact_recycling = r;
+        }
+        if let Some(f) = cfg.backend.friction_in_bias_pass {
+            ip.friction_in_bias_pass = f;
+        }
 
         let p = &cfg.particles;
-        let mu = p.friction_coefficient();
+        let scale = tuning.friction_scale;
+        let mu = p.friction_coefficient() * scale;
         let half = 0.5 * cfg.domain.width;
-        let mu_floor = cfg.domain.floor_friction_angle.map_or(mu, |phi| phi.tan());
-        let mu_wall = cfg.domain.wall_friction_angle.tan();
+        let mu_floor = cfg
+            .domain
+            .floor_friction_angle
+            .map_or(mu, |phi| phi.tan() * scale);
+        let mu_wall = cfg.domain.wall_friction_angle.tan() * scale;
         // Floor and walls are thick fixed boxes, not half-spaces: a half-space has an infinite
         // bounding box, so every disk would be a broad-phase pair of all three boundaries
         // (15 000 extra narrow-phase pairs per step for 5000 disks). The walls rise above the
@@ -382,6 +392,7 @@ impl Backend for RapierBackend {
                 natural_frequency: t.natural_frequency,
                 stiffness_ratio: t.stiffness_ratio,
                 stiffness_number: t.stiffness_number,
+                friction_scale: t.friction_scale,
             },
         }
     }
@@ -480,7 +491,13 @@ mod tests {
     /// and returns (friction force on the disk along x, fn / m g, final vx, omega).
     /// The box is wide enough (1 m) for the rolling disk (4 cm travelled) not to reach a wall.
     fn push_on_floor(locked: bool) -> (f64, f64, f64, f64) {
-        let cfg = one_disk_scene(&["domain.width=1.0"]);
+        push_on_floor_by(locked, 0.3, &[])
+    }
+
+    fn push_on_floor_by(locked: bool, fraction: f64, extra: &[&str]) -> (f64, f64, f64, f64) {
+        let mut sets = vec!["domain.width=1.0"];
+        sets.extend_from_slice(extra);
+        let cfg = one_disk_scene(&sets);
         let cloud = [DiskInit {
             x: 0.0,
             z: 0.005,
@@ -490,7 +507,7 @@ mod tests {
         let h = b.handles[0];
         b.world.bodies[h].lock_rotations(locked, true);
         let w = b.world.bodies[h].mass() * 9.81;
-        let push = 0.3 * w;
+        let push = fraction * w;
         for _ in 0..200 {
             b.world.bodies[h].reset_forces(false);
             b.world.bodies[h].add_force(Vector::new(push, 0.0), true);
@@ -532,6 +549,23 @@ mod tests {
             vx > 0.0 && (omega * 0.005 + vx).abs() < 0.01 * vx,
             "vx {vx} omega {omega}"
         );
+    }
+
+    /// `backend.friction_scale` multiplies the floor's Coulomb coefficient: a push of 0.8 m g
+    /// slides a disk that cannot roll at mu = tan(pi / 6) = 0.577 (friction -mu m g) and is
+    /// held at twice that.
+    #[test]
+    fn friction_scale_raises_the_coulomb_cap() {
+        let mu = (std::f64::consts::PI / 6.0).tan();
+        let (f, _, vx, _) = push_on_floor_by(true, 0.8, &[]);
+        assert!(
+            (f + mu / 0.8).abs() < 0.01,
+            "sliding: friction / push = {f}"
+        );
+        assert!(vx > 0.0, "slides: {vx}");
+        let (f, _, vx, _) = push_on_floor_by(true, 0.8, &["backend.friction_scale=2.0"]);
+        assert!((f + 1.0).abs() < 0.01, "held: friction / push = {f}");
+        assert!(vx.abs() < 1e-4, "the held disk slides: {vx}");
     }
 
     /// Two disks side by side on the floor, the left one pushed right: the pair contact

@@ -48,6 +48,8 @@ pub struct PresetSettings {
     pub stability_fraction: f64,
     /// Damping ratio of the contact regularisation.
     pub damping_ratio: f64,
+    /// Factor on the Coulomb coefficients handed to rapier.
+    pub friction_scale: f64,
 }
 
 impl PresetSettings {
@@ -58,18 +60,23 @@ impl PresetSettings {
                 iterations: 4,
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
+                friction_scale: 1.0,
             },
+            // Tuned to the DEM's packing (porosity, coordination, K0) over 20-pour ensembles
+            // of the Case 1 rows scene (`docs/benchmarks/tuning.md`).
             Preset::Balanced => Self {
-                dt: 2.5e-4,
+                dt: 4.25e-4,
                 iterations: 4,
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
+                friction_scale: 2.25,
             },
             Preset::Accurate => Self {
                 dt: 1.25e-4,
                 iterations: 4,
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
+                friction_scale: 1.0,
             },
         }
     }
@@ -81,6 +88,8 @@ pub struct RapierTuning {
     pub dt: f64,
     pub iterations: u32,
     pub damping_ratio: f64,
+    /// Factor on every Coulomb coefficient handed to rapier.
+    pub friction_scale: f64,
     /// Contact natural frequency, Hz, disk-disk; against the fixed walls it is this over
     /// sqrt(2) (same k_n, twice the effective mass).
     pub natural_frequency: f64,
@@ -106,6 +115,7 @@ impl RapierTuning {
             .stability_fraction
             .unwrap_or(base.stability_fraction);
         let damping_ratio = cfg.backend.damping_ratio.unwrap_or(base.damping_ratio);
+        let friction_scale = cfg.backend.friction_scale.unwrap_or(base.friction_scale);
         let p = &cfg.particles;
         let m = p.mean_mass();
         let m_eff = 0.5 * m;
@@ -122,6 +132,7 @@ impl RapierTuning {
             dt,
             iterations,
             damping_ratio,
+            friction_scale,
             natural_frequency: omega / (2.0 * std::f64::consts::PI),
             kn_physical,
             kn_used,
