@@ -60,6 +60,25 @@ fn meat(scores: &[[f64; 2]], experiment: &[u64]) -> ([[f64; 2]; 2], usize) {
     (b, g)
 }
 
+/// The cluster-robust interval of the first parameter `value` of a two-parameter fit:
+/// the sandwich H^-1 B H^-1 from the log-likelihood's Hessian `h` and the per-sample
+/// `scores` summed by experiment, with a t quantile on G - 1 degrees of freedom.
+fn robust_estimate(
+    value: f64,
+    h: [[f64; 2]; 2],
+    scores: &[[f64; 2]],
+    experiment: &[u64],
+    level: f64,
+) -> Estimate {
+    let (b, g) = meat(scores, experiment);
+    let half = t_q(level, g as f64 - 1.0) * sandwich_00(h, b).max(0.0).sqrt();
+    Estimate {
+        value,
+        lo: value - half,
+        hi: value + half,
+    }
+}
+
 /// The (0, 0) entry of H^-1 B H^-1 for 2 x 2 matrices.
 fn sandwich_00(h: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> f64 {
     let det = h[0][0] * h[1][1] - h[0][1] * h[1][0];
@@ -144,14 +163,8 @@ pub fn fit_gamma(x: &[f64], experiment: &[u64], level: f64) -> Result<GammaFit, 
         .map(|v| [v.ln() - th.ln() - digamma(k), v / (th * th) - k / th])
         .collect();
     let h = [[-n * trigamma(k), -n / th], [-n / th, -n * k / (th * th)]];
-    let (b, g) = meat(&scores, experiment);
-    let half = t_q(level, g as f64 - 1.0) * sandwich_00(h, b).max(0.0).sqrt();
     Ok(GammaFit {
-        shape: Estimate {
-            value: k,
-            lo: k - half,
-            hi: k + half,
-        },
+        shape: robust_estimate(k, h, &scores, experiment, level),
         scale: th,
         log_likelihood: ll,
         n: x.len(),
@@ -307,16 +320,10 @@ pub fn fit_two_part(
             / (4.0 * hk * hth);
         [[-kk, -kt], [-kt, -tt]]
     };
-    let (b, g) = meat(&scores, &ex_above);
-    let half = t_q(level, g as f64 - 1.0) * sandwich_00(h, b).max(0.0).sqrt();
     Ok(TwoPartFit {
         threshold: t,
         w,
-        shape: Estimate {
-            value: k,
-            lo: k - half,
-            hi: k + half,
-        },
+        shape: robust_estimate(k, h, &scores, &ex_above, level),
         scale: th,
         log_likelihood: ll,
         n: x.len(),
