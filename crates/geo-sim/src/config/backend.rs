@@ -36,8 +36,9 @@ pub struct BackendConfig {
     #[serde(default)]
     pub friction_in_bias_pass: Option<bool>,
     /// rapier: factor on every Coulomb coefficient handed to rapier (disks, floor, walls),
-    /// default 1: its few solver iterations do not mobilise the friction a converged
-    /// contact law would, and the packing comes out denser (`docs/backends.md`).
+    /// default the preset's (`balanced` 2.25, else 1): rapier's contacts hold less friction
+    /// than their coefficient (it solves friction only outside the pass that pushes
+    /// overlaps apart), and its piles come out denser (`docs/benchmarks/tuning.md`).
     #[serde(default)]
     pub friction_scale: Option<f64>,
     /// DEM: time step over the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta)

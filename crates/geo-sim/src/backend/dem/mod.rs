@@ -16,9 +16,10 @@
 //! grows with the damping (0.58 undamped, 0.50 at restitution 0.5, 0.37 at 0). With
 //! m_eff,min = m_min / 2 (two of the lightest disks) that lattice limit is the critical
 //! step and the step is `safety_factor` times it; a configured `backend.dt` above one
-//! pair's limit is refused. Measured on the Case 1 pour: 0.9 of it at restitution 0.5
-//! (0.45 of the pair's limit) gives the packings of a step 0.83 times as long, and at
-//! restitution 0, 1.2 of it keeps a small pile jittering (`docs/benchmarks/dem-settle.md`).
+//! pair's limit is refused. Measured on the Case 1 pour: `fast`'s 1.0 of it at restitution
+//! 0.5 (0.453 of the pair's limit) gives the packings of the earlier step, which was 0.83
+//! times as long, and at restitution 0, 1.29 of it keeps a small pile jittering
+//! (`docs/benchmarks/tuning.md`).
 
 //! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once

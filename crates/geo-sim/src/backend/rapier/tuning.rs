@@ -63,7 +63,7 @@ impl PresetSettings {
                 friction_scale: 1.0,
             },
             // Tuned to the DEM's packing (porosity, coordination, K0) over 20-pour ensembles
-            // of the Case 1 rows scene (`docs/benchmarks/tuning.md`).
+            // of the Case 1 rows scene, confirmed over 80 (`docs/benchmarks/tuning.md`).
             Preset::Balanced => Self {
                 dt: 4.25e-4,
                 iterations: 4,
