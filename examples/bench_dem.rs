@@ -1,21 +1,28 @@
 //! Benchmark: particle-steps per second of the DEM backend on 1 and 2 threads.
 //!
 //! ```text
-//! cargo run --release --example bench_dem [-- STEPS [REPEATS]]
+//! cargo run --release --example bench_dem [-- STEPS [REPEATS [POUR_S [KEY=VALUE ...]]]]
 //! ```
 //! Each thread count runs REPEATS times (default 5), interleaved: the table gives the best
 //! and the median wall time (on a shared virtual machine single runs move by tens of per cent).
-//! 5000 disks of the Case 1 grain size (E = 1e10 Pa), all of the mean diameter, start on a
-//! triangular lattice with gaps of 1e-4 D, so every disk touches its six neighbours within
-//! the 200 warm-up steps and the crystal compresses under gravity: a contact density above
-//! that of a random pile (coordination 6 against about 4), so the figure is conservative.
+//! 5000 disks of the Case 1 grain size (E = 1e10 Pa). Without POUR_S, all of the mean
+//! diameter start on a triangular lattice with gaps of 1e-4 D, so every disk touches its
+//! six neighbours within the 200 warm-up steps and the crystal compresses under gravity.
+//! With POUR_S, the steps start from the Case 1 pour of seed 1 at POUR_S simulated seconds
+//! (0.45: into the final creep, where a pour spends most of its steps): a random pile,
+//! whose pairs are a mix of contacts and gaps, steps more slowly than the crystal although
+//! it has fewer contacts (coordination about 3.2 against 6). That pile is kept in the
+//! temporary folder (`mesogeo_bench_dem_pile_POUR_S`), so that the builds compared step the
+//! same pile: delete it to pour it anew. KEY=VALUE: scene overrides,
+//! as `--set` takes them (POUR_S `-` for the crystal).
 
 use std::time::Instant;
 
 use mesogeo::SceneConfig;
+use mesogeo::geo_io;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
-use mesogeo::geo_sim::generate::triangular_lattice;
+use mesogeo::geo_sim::generate::{pour_cloud, triangular_lattice};
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 
@@ -24,23 +31,31 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(3000);
-    let cfg = SceneConfig::load(
-        std::path::Path::new(SCENE),
-        &["backend.kind=\"dem\"".into()],
-    )
-    .expect("scene");
+    // Further arguments are scene overrides (`key=value`, as `--set` takes them).
+    let sets: Vec<String> = ["backend.kind=\"dem\"".to_string()]
+        .into_iter()
+        .chain(std::env::args().skip(4))
+        .collect();
+    let cfg = SceneConfig::load(std::path::Path::new(SCENE), &sets).expect("scene");
     let repeats: usize = std::env::args()
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
+    let pour_s: Option<f64> = std::env::args().nth(3).and_then(|s| s.parse().ok());
     let p = &cfg.particles;
     // All of the largest diameter (as before: D (1 + dD/D)).
-    let cloud = triangular_lattice(
-        p.count as usize,
-        cfg.domain.width,
-        2.0 * p.max_radius(),
-        1e-4,
-    );
+    let lattice = || {
+        triangular_lattice(
+            p.count as usize,
+            cfg.domain.width,
+            2.0 * p.max_radius(),
+            1e-4,
+        )
+    };
+    let cloud = match pour_s {
+        Some(_) => pour_cloud(&cfg.sim, 1).expect("cloud"),
+        None => lattice(),
+    };
     let pools: Vec<_> = [1, 2]
         .iter()
         .map(|&t| {
@@ -50,12 +65,41 @@ fn main() {
                 .expect("pool")
         })
         .collect();
+    // The pour's state at POUR_S, poured once on the 2-thread pool (the same bits on any)
+    // by the scene as shipped: overrides of the kernel's settings (the skin) then start
+    // from the same pile.
+    let shipped = SceneConfig::load(std::path::Path::new(SCENE), &sets[..1]).expect("scene");
+    // Kept as a bed in the temporary folder, so that builds compared start from one pile
+    // (a pour's bits, and so its pile, move with any change of rounding).
+    let start = pour_s.map(|t| {
+        let dir = std::env::temp_dir().join(format!("mesogeo_bench_dem_pile_{t}"));
+        if let Ok(c) = geo_io::read_bed(&dir) {
+            eprintln!("pile from {}", dir.display());
+            return c;
+        }
+        let c = pools[1].install(|| {
+            let mut b = DemBackend::new(&shipped.sim, &cloud, 1).expect("backend");
+            while b.sim_time() < t {
+                b.step(1000);
+            }
+            b.checkpoint()
+        });
+        let (mut disks, mut springs) = geo_io::bed_frames(&c).expect("bed");
+        std::fs::create_dir_all(&dir).expect("pile folder");
+        geo_io::write_parquet_atomic(&mut springs, &dir.join("bed_springs.parquet"))
+            .expect("bed_springs");
+        geo_io::write_parquet_atomic(&mut disks, &dir.join("bed.parquet")).expect("bed");
+        c
+    });
     let mut walls = vec![Vec::new(); pools.len()];
     let (mut dt, mut contacts) = (0.0, 0);
     for _ in 0..repeats {
         for (k, pool) in pools.iter().enumerate() {
             let (wall, d, c) = pool.install(|| {
-                let mut b = DemBackend::new(&cfg, &cloud, 1).expect("backend");
+                let mut b = match &start {
+                    Some(c) => DemBackend::restore(&cfg.sim, c).expect("restore"),
+                    None => DemBackend::new(&cfg.sim, &cloud, 1).expect("backend"),
+                };
                 b.step(200); // warm up: first contacts, first list rebuilds
                 let t = Instant::now();
                 b.step(steps);

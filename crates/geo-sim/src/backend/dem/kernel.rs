@@ -93,7 +93,9 @@ pub(super) fn advance(
     // YADE's `cundallDamping2nd`: the sign is taken against the on-step velocity
     // v(t) ~ v(t - dt/2) + a dt / 2, not the half-step one, which lags a fast oscillation
     // by half a step and damps it less. `inv` is 1/m or 1/I.
-    let damp = |f: f64, v: f64, inv: f64| f * (1.0 - d * (f * (v + 0.5 * dt * f * inv)).signum());
+    // (`copysign`, not `signum`: the same for every number, without signum's NaN test.)
+    let damp =
+        |f: f64, v: f64, inv: f64| f * (1.0 - d * 1f64.copysign(f * (v + 0.5 * dt * f * inv)));
     let tq = k.r * f[2];
     // Most disks are far from every boundary: skip the four tests.
     let (fw, tw, ff) = if *live == 0 && clear(&ctx.domain, ctx.footing, k.x, k.r) {
