@@ -394,9 +394,18 @@ pub fn pareto_figures(
                 label: name.clone(),
             })
             .collect();
-        layers.push(Layer::Line {
-            points: front,
-            label: "Pareto front".into(),
+        // One row may beat every other on both axes: a front of one point, which a line
+        // would not draw.
+        layers.push(if front.len() == 1 {
+            Layer::Points {
+                points: front,
+                label: "Pareto front (one row beats the rest)".into(),
+            }
+        } else {
+            Layer::Line {
+                points: front,
+                label: "Pareto front".into(),
+            }
         });
         let g = rows.first().map_or(0, |r| r.experiments);
         let fig = Figure {
