@@ -412,11 +412,11 @@ fn run(a: RunArgs) -> Result<()> {
     }
     mesogeo::write_experiment(&a.out, &cfg, &e)
         .with_context(|| exit::Writing(a.out.display().to_string()))?;
-    let (profile, summary) = (a.out.join("profile.parquet"), a.out.join("summary.parquet"));
-    if profile.exists() {
+    if cfg.output.writes(mesogeo::scene::Table::Profile) {
+        // The figure of the frames just written, built again in memory (not read back).
         mesogeo::analysis::figures::profile_figure(
-            &mesogeo::geo_io::read_parquet(&profile)?,
-            &mesogeo::geo_io::read_parquet(&summary)?,
+            &mesogeo::geo_io::profile_frame(e.index, &e.profile)?,
+            &mesogeo::geo_io::summary_frame(std::slice::from_ref(&e.summary))?,
             &cfg.scene.name,
             &a.out.join("profile"),
         )

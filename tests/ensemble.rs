@@ -194,6 +194,39 @@ fn in_flight_experiments_are_bounded_by_the_workers() {
     assert_eq!(parts(&dir).len(), 10);
 }
 
+/// What a killed run left (a temporary folder of this version's name, one of an earlier
+/// version's with a process id) is removed, not carried into the parts.
+#[test]
+fn abandoned_temporary_folders_are_removed_and_their_experiments_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let a = tmp.path().join("ens");
+    let left = [".e000000.tmp", ".e000001.4242.tmp"];
+    for t in left {
+        std::fs::create_dir_all(a.join("parts").join(t)).unwrap();
+        std::fs::write(a.join("parts").join(t).join("stale.txt"), "torn").unwrap();
+    }
+    let o = bin()
+        .args([
+            "ensemble",
+            scene.to_str().unwrap(),
+            "--experiments",
+            "2",
+            "--out",
+        ])
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in left {
+        assert!(!a.join("parts").join(t).exists(), "{t} left");
+    }
+    assert_eq!(parts(&a).len(), 2);
+    // Written in a folder emptied first: nothing of the torn run moved into the part.
+    assert!(!a.join("parts/e000000/stale.txt").exists());
+}
+
 /// A part still being written sits in a hidden folder: readers must not count it.
 #[test]
 fn readers_skip_the_hidden_folders_of_parts_in_flight() {

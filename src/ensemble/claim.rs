@@ -85,8 +85,15 @@ impl Drop for Claim {
     }
 }
 
-/// The experiment a hidden entry of `parts/` belongs to: `.eNNNNNN.lock` and the
-/// temporary folders `.eNNNNNN.<pid>.tmp`.
+/// The temporary folder experiment `i` is written in before its rename: one name, since
+/// only the holder of `i`'s claim writes it (so whoever claims `i` finds an abandoned one
+/// at this path, without listing `parts/`).
+pub fn temporary_path(dir: &Path, i: u64) -> PathBuf {
+    dir.join("parts").join(format!(".e{i:06}.tmp"))
+}
+
+/// The experiment a hidden entry of `parts/` belongs to: `.eNNNNNN.lock`, the temporary
+/// folder `.eNNNNNN.tmp` and those of earlier versions, `.eNNNNNN.<pid>.tmp`.
 pub fn experiment_of(name: &str) -> Option<u64> {
     let rest = name.strip_prefix(".e")?;
     let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
@@ -96,8 +103,10 @@ pub fn experiment_of(name: &str) -> Option<u64> {
     digits.parse().ok()
 }
 
-/// The temporary folders of experiment `i` under `parts/` (any process's).
-pub fn temporaries(dir: &Path, i: u64) -> Vec<PathBuf> {
+/// The temporary folders of experiment `i` under `parts/`, this version's and earlier
+/// versions' (one per process id): a listing of `parts/`, done once per run
+/// (`sweep_abandoned`), not per experiment.
+fn temporaries(dir: &Path, i: u64) -> Vec<PathBuf> {
     let prefix = format!(".e{i:06}.");
     let Ok(rd) = std::fs::read_dir(dir.join("parts")) else {
         return Vec::new();
@@ -141,6 +150,7 @@ mod tests {
     fn names_of_hidden_entries() {
         assert_eq!(experiment_of(".e000012.lock"), Some(12));
         assert_eq!(experiment_of(".e000012.4711.tmp"), Some(12));
+        assert_eq!(experiment_of(".e000012.tmp"), Some(12));
         assert_eq!(experiment_of(".e1234567.lock"), Some(1_234_567));
         assert_eq!(experiment_of(".e.lock"), None);
         assert_eq!(experiment_of(".eabc.lock"), None);
@@ -178,13 +188,14 @@ mod tests {
     fn the_sweep_leaves_held_experiments_alone() {
         let tmp = tempfile::tempdir().unwrap();
         let parts = tmp.path().join("parts");
-        for t in [".e000001.11.tmp", ".e000002.12.tmp"] {
+        for t in [".e000001.11.tmp", ".e000002.12.tmp", ".e000003.tmp"] {
             std::fs::create_dir_all(parts.join(t)).unwrap();
         }
         std::fs::write(parts.join(".e000005.lock"), "").unwrap();
         let held = Claim::try_take(tmp.path(), 2).unwrap().expect("free");
-        assert_eq!(sweep_abandoned(tmp.path()).unwrap(), 1);
+        assert_eq!(sweep_abandoned(tmp.path()).unwrap(), 2);
         assert!(!parts.join(".e000001.11.tmp").exists());
+        assert!(!parts.join(".e000003.tmp").exists());
         assert!(parts.join(".e000002.12.tmp").exists());
         assert!(!parts.join(".e000005.lock").exists());
         drop(held);

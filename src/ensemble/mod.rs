@@ -4,7 +4,7 @@
 //! - `scene.toml`: the resolved scene (base seed included) and `ensemble.json` (mesogeo
 //!   version, experiment count); a rerun with another scene in the same folder is refused;
 //! - `parts/eNNNNNN/`: one complete experiment (the files of `mesogeo run`), written in a
-//!   hidden temporary folder `.eNNNNNN.<pid>.tmp` and renamed when complete, so a kill
+//!   hidden temporary folder `.eNNNNNN.tmp` and renamed when complete, so a kill
 //!   leaves no torn part; `.eNNNNNN.lock` is the claim of the process computing it
 //!   (`claim`), so any number of processes (shards, or the same command twice) may run on
 //!   one folder at once, each experiment computed once;
@@ -193,15 +193,13 @@ fn run_claimed(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options, _claim: &C
     if final_dir.join("summary.parquet").exists() {
         return Outcome::Skipped;
     }
-    for t in claim::temporaries(dir, i) {
-        let _ = std::fs::remove_dir_all(t);
-    }
+    // One path, not a listing of `parts/` per experiment (which grows with the ensemble);
+    // an earlier version's `.eNNNNNN.<pid>.tmp` goes with the sweep at the next start.
+    let tmp = claim::temporary_path(dir, i);
+    let _ = std::fs::remove_dir_all(&tmp);
     if final_dir.exists() {
         let _ = std::fs::remove_dir_all(&final_dir);
     }
-    let tmp = dir
-        .join("parts")
-        .join(format!(".e{i:06}.{}.tmp", std::process::id()));
     let failed = dir.join("failed").join(format!("e{i:06}.txt"));
     let kept = dir.join("failed").join(format!("e{i:06}"));
     let mut last = None;
