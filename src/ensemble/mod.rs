@@ -218,7 +218,6 @@ fn run_claimed(dir: &Path, cfg: &SceneConfig, i: u64, opts: &Options, _claim: &C
         c.scene.seed = seed;
         let e = run_experiment_from(&c, i, seed, &start, &mut |_| {}, &mut last)
             .map_err(|e| e.to_string())?;
-        let _ = std::fs::remove_dir_all(&tmp);
         write_experiment(&tmp, &c, &e).map_err(|e: ExperimentError| e.to_string())?;
         Ok(())
     })();

@@ -20,7 +20,7 @@
 //! 0.5 (0.453 of the pair's limit) gives the packings of the earlier step, which was 0.83
 //! times as long, and at restitution 0, 1.29 of it keeps a small pile jittering
 //! (`docs/benchmarks/tuning.md`).
-
+//!
 //! **Steps and determinism** (`sweep`): one sweep over the disks per step, which
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
 //! its sum is complete; on several threads the disks are cut into one contiguous chunk per
