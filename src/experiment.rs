@@ -301,7 +301,7 @@ pub fn run_experiment_from(
         seed,
         scene: cfg.scene.name.clone(),
         backend: s.meta.backend.clone(),
-        preset: cfg.backend.preset.name().into(),
+        preset: cfg.backend.preset().name().into(),
         particles: s.disks.len() as u32,
         height: packing.height,
         porosity: packing.porosity,

@@ -172,7 +172,7 @@ pub fn tradeoff(
     for &(kind, preset) in combos {
         let mut cfg = base.clone();
         cfg.backend.kind = kind;
-        cfg.backend.preset = preset;
+        cfg.backend.preset = Some(preset);
         let mut rs = Vec::new();
         for &seed in seeds {
             progress(kind.name(), preset.name(), seed);

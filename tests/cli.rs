@@ -71,7 +71,15 @@ fn bad_input_names_the_field_and_leaves_no_output() {
             "largest overlap / D",
         ),
         (
-            &["--set", "gravity.g=1000", "--set", "particles.count=160"],
+            // rapier `fast`'s soft contacts, crushed (the default `balanced` is stiffer).
+            &[
+                "--preset",
+                "fast",
+                "--set",
+                "gravity.g=1000",
+                "--set",
+                "particles.count=160",
+            ],
             "largest overlap / D",
         ),
         (
@@ -653,7 +661,7 @@ fn analyze_compares_a_small_ensemble_with_theory() {
         "## Reliability",
         "## Spatial correlation",
         "C_k0.png",
-        "backend rapier (preset fast)",
+        "backend rapier (preset balanced)",
         "analysed by mesogeo",
         "## Which law the data prefer",
         "## Reliability of N neighbouring grains",

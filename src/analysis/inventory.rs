@@ -99,7 +99,7 @@ pub fn provenance(cfg: &crate::SceneConfig, dir: &Path) -> String {
         cfg.scene.name,
         dir.display(),
         cfg.backend.kind.name(),
-        cfg.backend.preset.name(),
+        cfg.backend.preset().name(),
         cfg.particles.count,
         cfg.particles.diameter,
         cfg.domain.width,

@@ -11,8 +11,9 @@ use crate::error::ConfigError;
 pub struct BackendConfig {
     #[serde(default)]
     pub kind: BackendKind,
-    #[serde(default)]
-    pub preset: Preset,
+    /// The numerical preset; unset, each backend's own default (`BackendKind::default_preset`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Preset>,
     /// Time step, s (overrides the preset).
     #[serde(default)]
     pub dt: Option<f64>,
@@ -80,7 +81,7 @@ impl Default for BackendConfig {
     fn default() -> Self {
         Self {
             kind: BackendKind::Rapier,
-            preset: Preset::Fast,
+            preset: None,
             dt: None,
             iterations: None,
             stability_fraction: None,
@@ -114,6 +115,16 @@ impl BackendKind {
             BackendKind::Dem => "dem",
         }
     }
+
+    /// The preset a scene without one runs: rapier's `balanced`, tuned to the DEM's
+    /// packings (the one for ensembles), and the DEM's `fast`, the reference at the stiffest
+    /// packing mode's critical step (`docs/benchmarks/tuning.md`).
+    pub fn default_preset(self) -> Preset {
+        match self {
+            BackendKind::Rapier => Preset::Balanced,
+            BackendKind::Dem => Preset::Fast,
+        }
+    }
 }
 
 /// Named sets of numerical settings: the speed/accuracy trade.
@@ -137,6 +148,11 @@ impl Preset {
 }
 
 impl BackendConfig {
+    /// The preset in force: the scene's, else the backend's default.
+    pub fn preset(&self) -> Preset {
+        self.preset.unwrap_or(self.kind.default_preset())
+    }
+
     pub(super) fn validate(&self) -> Result<(), ConfigError> {
         let b = self;
         if let Some(dt) = b.dt {

@@ -116,12 +116,16 @@ impl SimConfig {
 
     /// Types and validates a parsed (and overridden) document; `origin` names it in errors.
     pub fn from_table(doc: toml::Table, origin: &str) -> Result<Self, ConfigError> {
-        let cfg: SimConfig = toml::Value::Table(doc)
-            .try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Parse {
-                path: origin.to_string(),
-                message: one_line(&e.to_string()),
-            })?;
+        let mut cfg: SimConfig =
+            toml::Value::Table(doc)
+                .try_into()
+                .map_err(|e: toml::de::Error| ConfigError::Parse {
+                    path: origin.to_string(),
+                    message: one_line(&e.to_string()),
+                })?;
+        // A scene without a preset runs its backend's (after the overrides, which may set
+        // the backend), and says so where it is stored.
+        cfg.backend.preset = Some(cfg.backend.preset());
         cfg.validate()?;
         Ok(cfg)
     }
@@ -257,6 +261,23 @@ mod tests {
         assert_eq!(c.backend.kind, BackendKind::Rapier);
     }
 
+    /// A scene without a preset runs its backend's own, chosen after the overrides (which
+    /// may change the backend); a named preset is kept on either backend.
+    #[test]
+    fn an_unset_preset_is_the_backends_default() {
+        let load = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            SimConfig::from_toml_str(MIN, "t", &sets).unwrap().backend
+        };
+        assert_eq!(load(&[]).preset, Some(Preset::Balanced));
+        assert_eq!(load(&["backend.kind=\"dem\""]).preset, Some(Preset::Fast));
+        let named = load(&["backend.kind=\"dem\"", "backend.preset=\"balanced\""]);
+        assert_eq!(named.preset(), Preset::Balanced);
+        assert_eq!(load(&["backend.preset=\"fast\""]).preset(), Preset::Fast);
+        // Built in code, unset: resolved on use.
+        assert_eq!(BackendConfig::default().preset(), Preset::Balanced);
+    }
+
     #[test]
     fn override_sets_nested_and_indexed_values() {
         let c = SimConfig::from_toml_str(
@@ -269,7 +290,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(c.particles.count, 20);
-        assert_eq!(c.backend.preset, Preset::Accurate);
+        assert_eq!(c.backend.preset(), Preset::Accurate);
         // An array element by its index, on the raw document (the facade's point sets).
         let mut doc: toml::Table = "[[p]]\nd = 0.02\n".parse().unwrap();
         apply_override(&mut doc, "p.0.d=0.03").unwrap();

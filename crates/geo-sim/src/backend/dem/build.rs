@@ -32,7 +32,7 @@ impl DemBackend {
         // `law::LATTICE_MODE`); one pair's limit, longer, is what a configured dt may not pass.
         let dt_critical = critical_step(&law, 0.5 * m_min, frictional, LATTICE_MODE);
         let dt_pair = critical_step(&law, 0.5 * m_min, frictional, 1.0);
-        let safety = b.safety_factor.unwrap_or(match b.preset {
+        let safety = b.safety_factor.unwrap_or(match b.preset() {
             Preset::Fast => 1.0,
             Preset::Balanced => 0.6,
             Preset::Accurate => 0.3,

@@ -479,10 +479,12 @@ mod tests {
     use super::*;
     use crate::generate::DiskInit;
 
+    /// One disk in a small box, on `fast` (nominal friction, 1 ms steps), which these
+    /// tests' numbers are worked out for.
     fn one_disk_scene(extra: &[&str]) -> SimConfig {
         let text = "[particles]\ncount = 1\ndiameter = 0.01\ndensity = 2600\n\
                     youngs_modulus = 1e10\nfriction_angle = 0.5235987755982988\n\
-                    [domain]\nwidth = 0.05\n";
+                    [domain]\nwidth = 0.05\n[backend]\npreset = \"fast\"\n";
         let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
         SimConfig::from_toml_str(text, "t", &o).unwrap()
     }

@@ -107,7 +107,7 @@ pub struct RapierTuning {
 
 impl RapierTuning {
     pub fn from_scene(cfg: &SimConfig) -> Self {
-        let base = PresetSettings::of(cfg.backend.preset);
+        let base = PresetSettings::of(cfg.backend.preset());
         let dt = cfg.backend.dt.unwrap_or(base.dt);
         let iterations = cfg.backend.iterations.unwrap_or(base.iterations);
         let fraction = cfg
