@@ -103,37 +103,25 @@ pub fn experiment_of(name: &str) -> Option<u64> {
     digits.parse().ok()
 }
 
-/// The temporary folders of experiment `i` under `parts/`, this version's and earlier
-/// versions' (one per process id): a listing of `parts/`, done once per run
-/// (`sweep_abandoned`), not per experiment.
-fn temporaries(dir: &Path, i: u64) -> Vec<PathBuf> {
-    let prefix = format!(".e{i:06}.");
-    let Ok(rd) = std::fs::read_dir(dir.join("parts")) else {
-        return Vec::new();
-    };
-    rd.filter_map(Result::ok)
-        .filter(|e| {
-            let n = e.file_name().to_string_lossy().into_owned();
-            n.starts_with(&prefix) && n.ends_with(".tmp")
-        })
-        .map(|e| e.path())
-        .collect()
-}
-
-/// Removes what killed processes left in `parts/`: the temporary folders and lock files of
-/// every experiment nobody holds. Entries of experiments another live process holds stay.
+/// Removes what killed processes left in `parts/`: the temporary folders (this version's
+/// `.eNNNNNN.tmp` and earlier versions' `.eNNNNNN.<pid>.tmp`) and lock files of every
+/// experiment nobody holds. Entries of experiments another live process holds stay.
+/// `parts/` is listed once, whatever the number of abandoned experiments.
 pub fn sweep_abandoned(dir: &Path) -> std::io::Result<usize> {
-    let mut ids: Vec<u64> = std::fs::read_dir(dir.join("parts"))?
+    // (experiment, path, a temporary folder), of every hidden entry.
+    let mut hidden: Vec<(u64, PathBuf, bool)> = std::fs::read_dir(dir.join("parts"))?
         .filter_map(Result::ok)
-        .filter_map(|e| experiment_of(&e.file_name().to_string_lossy()))
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            experiment_of(&name).map(|i| (i, e.path(), name.ends_with(".tmp")))
+        })
         .collect();
-    ids.sort_unstable();
-    ids.dedup();
+    hidden.sort_unstable_by_key(|h| h.0);
     let mut removed = 0;
-    for i in ids {
-        if let Some(_claim) = Claim::try_take(dir, i)? {
-            for t in temporaries(dir, i) {
-                if std::fs::remove_dir_all(&t).is_ok() {
+    for same in hidden.chunk_by(|a, b| a.0 == b.0) {
+        if let Some(_claim) = Claim::try_take(dir, same[0].0)? {
+            for (_, path, _) in same.iter().filter(|h| h.2) {
+                if std::fs::remove_dir_all(path).is_ok() {
                     removed += 1;
                 }
             }
