@@ -44,17 +44,14 @@ fn main() {
     let pour_s: Option<f64> = std::env::args().nth(3).and_then(|s| s.parse().ok());
     let p = &cfg.particles;
     // All of the largest diameter (as before: D (1 + dD/D)).
-    let lattice = || {
-        triangular_lattice(
+    let cloud = match pour_s {
+        Some(_) => pour_cloud(&cfg.sim, 1).expect("cloud"),
+        None => triangular_lattice(
             p.count as usize,
             cfg.domain.width,
             2.0 * p.max_radius(),
             1e-4,
-        )
-    };
-    let cloud = match pour_s {
-        Some(_) => pour_cloud(&cfg.sim, 1).expect("cloud"),
-        None => lattice(),
+        ),
     };
     let pools: Vec<_> = [1, 2]
         .iter()
@@ -65,18 +62,18 @@ fn main() {
                 .expect("pool")
         })
         .collect();
-    // The pour's state at POUR_S, poured once on the 2-thread pool (the same bits on any)
-    // by the scene as shipped: overrides of the kernel's settings (the skin) then start
-    // from the same pile.
-    let shipped = SceneConfig::load(std::path::Path::new(SCENE), &sets[..1]).expect("scene");
-    // Kept as a bed in the temporary folder, so that builds compared start from one pile
-    // (a pour's bits, and so its pile, move with any change of rounding).
+    // The pour's state at POUR_S, kept as a bed in the temporary folder, so that builds
+    // compared start from one pile (a pour's bits, and so its pile, move with any change of
+    // rounding).
     let start = pour_s.map(|t| {
         let dir = std::env::temp_dir().join(format!("mesogeo_bench_dem_pile_{t}"));
         if let Ok(c) = geo_io::read_bed(&dir) {
             eprintln!("pile from {}", dir.display());
             return c;
         }
+        // Poured once on the 2-thread pool (the same bits on any) by the scene as shipped:
+        // overrides of the kernel's settings (the skin) then start from the same pile.
+        let shipped = SceneConfig::load(std::path::Path::new(SCENE), &sets[..1]).expect("scene");
         let c = pools[1].install(|| {
             let mut b = DemBackend::new(&shipped.sim, &cloud, 1).expect("backend");
             while b.sim_time() < t {
