@@ -269,6 +269,15 @@ impl SceneArgs {
         }
         sets.extend(self.sets.iter().cloned());
         let cfg = SceneConfig::load(path, &sets)?;
+        let unread = cfg.backend.unread_keys();
+        if !unread.is_empty() {
+            eprintln!(
+                "mesogeo: note: the {} backend does not read {} (the other backend's \
+                 settings): they have no effect on this run",
+                cfg.backend.kind.name(),
+                unread.join(", ")
+            );
+        }
         if cfg.control_points.is_empty() && cfg.control_rows.is_empty() {
             eprintln!(
                 "mesogeo: note: {} has no [[control_points]] or [[control_rows]]: the runs \

@@ -142,6 +142,27 @@ fn bad_input_names_the_field_and_leaves_no_output() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/scene.toml"));
 }
 
+/// A setting of the other backend is run without, and named on stderr: a scene may carry
+/// both backends' settings, but a user who sets one for this run learns it does nothing.
+#[test]
+fn the_other_backends_settings_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = scene_file(tmp.path(), &scene_text());
+    let out = tmp.path().join("run").display().to_string();
+    let note = "the dem backend does not read backend.friction_scale";
+    // Stopped by a wall-clock limit at once: the note comes from loading the scene.
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", &scene, "--out", &out, "--backend", "dem"];
+        args.extend_from_slice(&["--set", "settle.max_wall_time=0.01"]);
+        args.extend_from_slice(extra);
+        String::from_utf8_lossy(&mesogeo(&args).stderr).into_owned()
+    };
+    let err = run(&["--set", "backend.friction_scale=2.0"]);
+    assert!(err.contains(note), "{err}");
+    let err = run(&["--set", "backend.skin=0.2"]);
+    assert!(!err.contains("does not read"), "{err}");
+}
+
 #[test]
 fn run_writes_parquet_that_polars_reads_back() {
     let tmp = tempfile::tempdir().unwrap();

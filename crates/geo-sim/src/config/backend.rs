@@ -153,6 +153,49 @@ impl BackendConfig {
         self.preset.unwrap_or(self.kind.default_preset())
     }
 
+    /// The keys set here that the chosen backend does not read: the other backend's
+    /// settings. A scene may carry both backends' settings and switch with `--backend`, so
+    /// they are not refused; the CLI names them, so that a setting meant for this run is
+    /// not silently without effect.
+    pub fn unread_keys(&self) -> Vec<&'static str> {
+        let rapier = [
+            ("backend.iterations", self.iterations.is_some()),
+            (
+                "backend.stability_fraction",
+                self.stability_fraction.is_some(),
+            ),
+            ("backend.damping_ratio", self.damping_ratio.is_some()),
+            (
+                "backend.contact_recycling",
+                self.contact_recycling.is_some(),
+            ),
+            (
+                "backend.friction_in_bias_pass",
+                self.friction_in_bias_pass.is_some(),
+            ),
+            ("backend.friction_scale", self.friction_scale.is_some()),
+        ];
+        let dem = [
+            ("backend.safety_factor", self.safety_factor.is_some()),
+            ("backend.local_damping", self.local_damping.is_some()),
+            ("backend.tangential_ratio", self.tangential_ratio.is_some()),
+            (
+                "backend.tangential_damping",
+                self.tangential_damping.is_some(),
+            ),
+            ("backend.skin", self.skin.is_some()),
+        ];
+        let other: &[(&'static str, bool)] = match self.kind {
+            BackendKind::Rapier => &dem,
+            BackendKind::Dem => &rapier,
+        };
+        other
+            .iter()
+            .filter(|(_, set)| *set)
+            .map(|(k, _)| *k)
+            .collect()
+    }
+
     pub(super) fn validate(&self) -> Result<(), ConfigError> {
         let b = self;
         if let Some(dt) = b.dt {

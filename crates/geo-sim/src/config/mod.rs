@@ -279,6 +279,22 @@ mod tests {
     }
 
     #[test]
+    fn the_other_backends_keys_are_named_as_unread() {
+        let load = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            SimConfig::from_toml_str(MIN, "t", &sets).unwrap().backend
+        };
+        let both = ["backend.friction_scale=2.0", "backend.skin=0.2"];
+        let rapier = load(&both);
+        assert_eq!(rapier.unread_keys(), vec!["backend.skin"]);
+        let dem = load(&[&both[..], &["backend.kind=\"dem\""]].concat());
+        assert_eq!(dem.unread_keys(), vec!["backend.friction_scale"]);
+        // Keys both read (the step, the preset) are never named.
+        let shared = load(&["backend.dt=1e-6", "backend.kind=\"dem\""]);
+        assert!(shared.unread_keys().is_empty());
+    }
+
+    #[test]
     fn override_sets_nested_and_indexed_values() {
         let c = SimConfig::from_toml_str(
             MIN,
