@@ -81,11 +81,11 @@ fn main() {
             }
             b.checkpoint()
         });
-        let (mut disks, mut springs) = geo_io::bed_frames(&c).expect("bed");
-        std::fs::create_dir_all(&dir).expect("pile folder");
-        geo_io::write_parquet_atomic(&mut springs, &dir.join("bed_springs.parquet"))
-            .expect("bed_springs");
-        geo_io::write_parquet_atomic(&mut disks, &dir.join("bed.parquet")).expect("bed");
+        // As a run writes its bed; `bed` renamed last, so a killed write leaves no pile
+        // that `read_bed` takes for whole.
+        let (disks, springs) = geo_io::bed_frames(&c).expect("bed");
+        geo_io::write_experiment(&dir, &mut [("bed_springs", springs), ("bed", disks)])
+            .expect("pile");
         c
     });
     let mut walls = vec![Vec::new(); pools.len()];
