@@ -261,36 +261,40 @@ mod tests {
         assert_eq!(c.backend.kind, BackendKind::Rapier);
     }
 
+    /// `[backend]` of the minimal scene with these overrides.
+    fn backend_of(sets: &[&str]) -> BackendConfig {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        SimConfig::from_toml_str(MIN, "t", &sets).unwrap().backend
+    }
+
     /// A scene without a preset runs its backend's own, chosen after the overrides (which
     /// may change the backend); a named preset is kept on either backend.
     #[test]
     fn an_unset_preset_is_the_backends_default() {
-        let load = |sets: &[&str]| {
-            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            SimConfig::from_toml_str(MIN, "t", &sets).unwrap().backend
-        };
-        assert_eq!(load(&[]).preset, Some(Preset::Balanced));
-        assert_eq!(load(&["backend.kind=\"dem\""]).preset, Some(Preset::Fast));
-        let named = load(&["backend.kind=\"dem\"", "backend.preset=\"balanced\""]);
+        assert_eq!(backend_of(&[]).preset, Some(Preset::Balanced));
+        assert_eq!(
+            backend_of(&["backend.kind=\"dem\""]).preset,
+            Some(Preset::Fast)
+        );
+        let named = backend_of(&["backend.kind=\"dem\"", "backend.preset=\"balanced\""]);
         assert_eq!(named.preset(), Preset::Balanced);
-        assert_eq!(load(&["backend.preset=\"fast\""]).preset(), Preset::Fast);
+        assert_eq!(
+            backend_of(&["backend.preset=\"fast\""]).preset(),
+            Preset::Fast
+        );
         // Built in code, unset: resolved on use.
         assert_eq!(BackendConfig::default().preset(), Preset::Balanced);
     }
 
     #[test]
     fn the_other_backends_keys_are_named_as_unread() {
-        let load = |sets: &[&str]| {
-            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            SimConfig::from_toml_str(MIN, "t", &sets).unwrap().backend
-        };
         let both = ["backend.friction_scale=2.0", "backend.skin=0.2"];
-        let rapier = load(&both);
+        let rapier = backend_of(&both);
         assert_eq!(rapier.unread_keys(), vec!["backend.skin"]);
-        let dem = load(&[&both[..], &["backend.kind=\"dem\""]].concat());
+        let dem = backend_of(&[&both[..], &["backend.kind=\"dem\""]].concat());
         assert_eq!(dem.unread_keys(), vec!["backend.friction_scale"]);
         // Keys both read (the step, the preset) are never named.
-        let shared = load(&["backend.dt=1e-6", "backend.kind=\"dem\""]);
+        let shared = backend_of(&["backend.dt=1e-6", "backend.kind=\"dem\""]);
         assert!(shared.unread_keys().is_empty());
     }
 
