@@ -106,6 +106,7 @@ impl DemBackend {
             seed,
             footing: None,
             region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            solo_until: None,
         };
         b.rebuild();
         Ok(b)

@@ -115,6 +115,9 @@ pub struct DemBackend {
     /// thread each step, so more threads than cores would stall; a pool of more threads
     /// forks each step instead.
     region_threads: usize,
+    /// Until then, one chunk: the last region found the cores held by other processes
+    /// (`region::CONTENDED_SLEEPS`).
+    solo_until: Option<std::time::Instant>,
 }
 
 /// The step's constants of a `DemBackend`, borrowing its fields one by one (a method
@@ -153,6 +156,9 @@ impl DemBackend {
         let chunks = self.chunks_now();
         if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
             let ran = self.region(left, servo);
+            if ran.contended {
+                self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
+            }
             if ran.due {
                 self.rebuild_due.store(true, Ordering::Relaxed);
             }

@@ -6,7 +6,10 @@
 //! machine a sleeping worker's core halts and wakes slowly (`SPIN_FOR`); the measurements
 //! are in `docs/benchmarks/dem.md`. A barrier that spins meets the other thread within a
 //! microsecond; it yields the core as it spins and sleeps after 2 ms, so that an
-//! oversubscribed machine (tests beside each other) still progresses.
+//! oversubscribed machine (tests beside each other) still progresses. When its waits sleep
+//! (`CONTENDED_SLEEPS`), other processes hold the cores and each step waits for the
+//! scheduler: the region ends and the backend steps on one thread for a while (`SOLO_FOR`),
+//! with the same bits.
 //!
 //! **A step in the region**, chunk t's thread: (1) sweep chunk t (`sweep_chunk`, the same
 //! code as the one-step path); barrier; (2) finish chunk t's heads (`finish_heads`: their
@@ -51,6 +54,17 @@ use crate::backend::{FootingReading, ServoFn};
 /// takes far longer than a step (`docs/benchmarks/dem.md`).
 const SPIN_FOR: Duration = Duration::from_millis(2);
 
+/// Barrier waits that sleep before a region ends and the backend steps on one thread for
+/// `SOLO_FOR`. With the cores held by other processes, a thread that waits for its partner
+/// waits for the scheduler to run it: the first 0.1 s of the Case 1 pour took 48 s on two
+/// threads beside two busy loops, 2.6 s on one (`docs/benchmarks/dem.md`). The results
+/// are the same bits on any number of threads, so the switch changes nothing else.
+const CONTENDED_SLEEPS: usize = 3;
+
+/// How long a backend whose region found the cores held steps on one thread before it
+/// tries two again.
+pub(super) const SOLO_FOR: Duration = Duration::from_secs(1);
+
 /// A reusable barrier for a region's threads that spins, then sleeps on a condition
 /// variable, and combines one flag per wait (the OR over the threads, the same answer to
 /// each).
@@ -65,6 +79,9 @@ struct SpinBarrier {
     poisoned: AtomicBool,
     /// Threads asleep on `wake`; the last arrival takes `lock` to notify only when some are.
     sleepers: AtomicUsize,
+    /// Waits that went to sleep so far: each waited `SPIN_FOR` for a thread that a step
+    /// keeps busy for about 0.1 ms, so some other process holds the cores.
+    slept: AtomicUsize,
     lock: Mutex<()>,
     wake: Condvar,
 }
@@ -78,6 +95,7 @@ impl SpinBarrier {
             flags: [AtomicBool::new(false), AtomicBool::new(false)],
             poisoned: AtomicBool::new(false),
             sleepers: AtomicUsize::new(0),
+            slept: AtomicUsize::new(0),
             lock: Mutex::new(()),
             wake: Condvar::new(),
         }
@@ -121,6 +139,7 @@ impl SpinBarrier {
 
     /// Sleeps until the generation moves past `g`.
     fn sleep_past(&self, g: usize) {
+        self.slept.fetch_add(1, Ordering::Relaxed);
         let mut l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
         self.sleepers.fetch_add(1, Ordering::SeqCst);
         while self.generation.load(Ordering::SeqCst) == g {
@@ -168,11 +187,14 @@ fn lock<T>(l: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 /// What a region ran: its steps, whether a list build is due after them, whether the
-/// servo stopped it, and the footing (geometry, velocity) as the last step left it.
+/// servo stopped it, whether it gave up its threads to a machine whose cores other
+/// processes hold (`CONTENDED_SLEEPS`), and the footing (geometry, velocity) as the last
+/// step left it.
 pub(super) struct Ran {
     pub(super) steps: u64,
     pub(super) due: bool,
     pub(super) stopped: bool,
+    pub(super) contended: bool,
     pub(super) footing: Option<(Footing, f64)>,
 }
 
@@ -231,7 +253,9 @@ impl DemBackend {
                     };
                     sweep_chunk::<true>(&r, &mut c, &mut own);
                 }
-                barrier.wait(false);
+                // The first thread alone decides, and the barrier tells every thread.
+                let bail = t == 0 && barrier.slept.load(Ordering::Relaxed) >= CONTENDED_SLEEPS;
+                let contended = barrier.wait(bail);
                 if t > 0 {
                     let (before, own) = (read(&forces[t - 1]), read(&forces[t]));
                     let mut g = write(&ghosts[t]);
@@ -277,11 +301,12 @@ impl DemBackend {
                         *vz = f64::from_bits(next_vz.load(Ordering::Relaxed));
                     }
                 }
-                if due || stopped || k == n {
+                if due || stopped || contended || k == n {
                     return Ran {
                         steps: k,
                         due,
                         stopped,
+                        contended,
                         footing: ctx.footing.map(|(f, _, vz)| (f, vz)),
                     };
                 }
@@ -308,6 +333,7 @@ impl DemBackend {
                 steps: 0,
                 due: false,
                 stopped: false,
+                contended: false,
                 footing: None,
             })
         })
@@ -346,6 +372,21 @@ mod tests {
         for s in &seen {
             assert_eq!(s, &want);
         }
+    }
+
+    /// A wait for a thread later than `SPIN_FOR` sleeps, and is counted: what tells a
+    /// region that other processes hold the cores.
+    #[test]
+    fn a_late_thread_is_counted_as_a_sleep() {
+        let barrier = SpinBarrier::new(2);
+        std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(SPIN_FOR * 10);
+                barrier.wait(false);
+            });
+            barrier.wait(false);
+        });
+        assert_eq!(barrier.slept.load(Ordering::Relaxed), 1);
     }
 
     /// A thread that panics inside the region does not leave the others waiting.

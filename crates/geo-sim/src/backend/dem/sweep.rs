@@ -275,9 +275,20 @@ impl DemBackend {
     }
 
     /// The number of chunks of the layout for the present list and thread count (made
-    /// anew when either has changed).
+    /// anew when either has changed): one while the cores are held by other processes
+    /// (`region::SOLO_FOR`).
     pub(super) fn chunks_now(&mut self) -> usize {
-        let (n, threads) = (self.kin.len(), rayon::current_num_threads());
+        if self
+            .solo_until
+            .is_some_and(|t| std::time::Instant::now() >= t)
+        {
+            self.solo_until = None;
+        }
+        let threads = match self.solo_until {
+            Some(_) => 1,
+            None => rayon::current_num_threads(),
+        };
+        let n = self.kin.len();
         if !self.layout.fits(threads, n) {
             self.layout = Layout::new(&self.pairs, &self.adjacency, &self.kin, threads);
         }

@@ -232,3 +232,37 @@ fn the_damped_step_limit_is_sharp() {
         );
     }
 }
+
+/// A backend that gives up its threads between list builds (`region::SOLO_FOR`, when
+/// other processes hold the cores) and takes them back gives the same bits as one thread.
+#[test]
+fn stepping_solo_for_a_while_keeps_the_bits() {
+    let cfg = scene(&["particles.count=600", "domain.width=0.6"]);
+    let cloud = pour_cloud(&cfg, 4).unwrap();
+    let pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| {
+        let mut b = DemBackend::new(&cfg, &cloud, 4).unwrap();
+        b.step(4500);
+        b.snapshot()
+    });
+    let (switched, chunks) = pool(2).install(|| {
+        let mut b = DemBackend::new(&cfg, &cloud, 4).unwrap();
+        b.region_threads = usize::MAX;
+        b.step(1500);
+        let before = b.chunks_now();
+        b.solo_until = Some(std::time::Instant::now() + std::time::Duration::from_secs(3600));
+        b.step(1500);
+        let solo = b.chunks_now();
+        b.solo_until = None;
+        b.step(1500);
+        (b.snapshot(), (before, solo, b.chunks_now()))
+    });
+    assert_eq!(chunks, (2, 1, 2), "two chunks, one while solo, two again");
+    assert_eq!(one.disks, switched.disks);
+    assert_eq!(one.contacts, switched.contacts);
+}
