@@ -54,12 +54,19 @@ use crate::backend::{FootingReading, ServoFn};
 /// takes far longer than a step (`docs/benchmarks/dem.md`).
 const SPIN_FOR: Duration = Duration::from_millis(2);
 
-/// Barrier waits that sleep before a region ends and the backend steps on one thread for
-/// `SOLO_FOR`. With the cores held by other processes, a thread that waits for its partner
-/// waits for the scheduler to run it: the first 0.1 s of the Case 1 pour took 48 s on two
-/// threads beside two busy loops, 2.6 s on one (`docs/benchmarks/dem.md`). The results
-/// are the same bits on any number of threads, so the switch changes nothing else.
-const CONTENDED_SLEEPS: usize = 3;
+/// Barrier waits that sleep within `CONTENDED_WINDOW` steps before a region ends and the
+/// backend steps on one thread for `SOLO_FOR`. With the cores held by other processes, a
+/// thread that waits for its partner waits for the scheduler to run it, nearly every step:
+/// the first 0.1 s of the Case 1 pour took 48 s on two threads beside two busy loops, 2.6 s
+/// on one (`docs/benchmarks/dem.md`). On an otherwise idle shared machine the host's own
+/// preemptions make a wait sleep a few times in thousands of steps, which is no reason to
+/// give a thread up: a count over the whole region ended five regions of one quiet pour.
+/// The results are the same bits on any number of threads, so the switch changes nothing
+/// else.
+const CONTENDED_SLEEPS: usize = 8;
+
+/// Steps over which `CONTENDED_SLEEPS` are counted.
+const CONTENDED_WINDOW: u64 = 64;
 
 /// How long a backend whose region found the cores held steps on one thread before it
 /// tries two again.
@@ -188,7 +195,7 @@ fn lock<T>(l: &Mutex<T>) -> MutexGuard<'_, T> {
 
 /// What a region ran: its steps, whether a list build is due after them, whether the
 /// servo stopped it, whether it gave up its threads to a machine whose cores other
-/// processes hold (`CONTENDED_SLEEPS`), and the footing (geometry, velocity) as the last
+/// processes hold (`CONTENDED_SLEEPS` in a window), and the footing (geometry, velocity) as the last
 /// step left it.
 pub(super) struct Ran {
     pub(super) steps: u64,
@@ -239,7 +246,9 @@ impl DemBackend {
                 ..ctx.clone()
             };
             let heads = layout.heads_of(t);
-            let (mut k, mut time) = (0, time0);
+            let (mut k, mut time): (u64, f64) = (0, time0);
+            // The sleeps counted before the present window of `CONTENDED_WINDOW` steps.
+            let mut slept_before = 0;
             loop {
                 {
                     let mut own = write(&forces[t]);
@@ -254,7 +263,14 @@ impl DemBackend {
                     sweep_chunk::<true>(&r, &mut c, &mut own);
                 }
                 // The first thread alone decides, and the barrier tells every thread.
-                let bail = t == 0 && barrier.slept.load(Ordering::Relaxed) >= CONTENDED_SLEEPS;
+                let mut bail = false;
+                if t == 0 {
+                    let slept = barrier.slept.load(Ordering::Relaxed);
+                    bail = slept - slept_before >= CONTENDED_SLEEPS;
+                    if (k + 1).is_multiple_of(CONTENDED_WINDOW) {
+                        slept_before = slept;
+                    }
+                }
                 let contended = barrier.wait(bail);
                 if t > 0 {
                     let (before, own) = (read(&forces[t - 1]), read(&forces[t]));
