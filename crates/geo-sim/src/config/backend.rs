@@ -158,34 +158,44 @@ impl BackendConfig {
     /// they are not refused; the CLI names them, so that a setting meant for this run is
     /// not silently without effect.
     pub fn unread_keys(&self) -> Vec<&'static str> {
+        // Every field named, none behind `..`: a new setting does not compile until it is
+        // sorted here as shared, rapier's or the DEM's.
+        let Self {
+            kind,
+            preset: _,
+            dt: _,
+            rotations: _,
+            iterations,
+            stability_fraction,
+            damping_ratio,
+            contact_recycling,
+            friction_in_bias_pass,
+            friction_scale,
+            safety_factor,
+            local_damping,
+            tangential_ratio,
+            tangential_damping,
+            skin,
+        } = self;
         let rapier = [
-            ("backend.iterations", self.iterations.is_some()),
-            (
-                "backend.stability_fraction",
-                self.stability_fraction.is_some(),
-            ),
-            ("backend.damping_ratio", self.damping_ratio.is_some()),
-            (
-                "backend.contact_recycling",
-                self.contact_recycling.is_some(),
-            ),
+            ("backend.iterations", iterations.is_some()),
+            ("backend.stability_fraction", stability_fraction.is_some()),
+            ("backend.damping_ratio", damping_ratio.is_some()),
+            ("backend.contact_recycling", contact_recycling.is_some()),
             (
                 "backend.friction_in_bias_pass",
-                self.friction_in_bias_pass.is_some(),
+                friction_in_bias_pass.is_some(),
             ),
-            ("backend.friction_scale", self.friction_scale.is_some()),
+            ("backend.friction_scale", friction_scale.is_some()),
         ];
         let dem = [
-            ("backend.safety_factor", self.safety_factor.is_some()),
-            ("backend.local_damping", self.local_damping.is_some()),
-            ("backend.tangential_ratio", self.tangential_ratio.is_some()),
-            (
-                "backend.tangential_damping",
-                self.tangential_damping.is_some(),
-            ),
-            ("backend.skin", self.skin.is_some()),
+            ("backend.safety_factor", safety_factor.is_some()),
+            ("backend.local_damping", local_damping.is_some()),
+            ("backend.tangential_ratio", tangential_ratio.is_some()),
+            ("backend.tangential_damping", tangential_damping.is_some()),
+            ("backend.skin", skin.is_some()),
         ];
-        let other: &[(&'static str, bool)] = match self.kind {
+        let other: &[(&'static str, bool)] = match kind {
             BackendKind::Rapier => &dem,
             BackendKind::Dem => &rapier,
         };

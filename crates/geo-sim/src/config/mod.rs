@@ -298,6 +298,51 @@ mod tests {
         assert!(shared.unread_keys().is_empty());
     }
 
+    /// Every backend-specific key the scene file accepts is named as one backend's or the
+    /// other's, spelled as the file spells it: set all of them, and the two backends'
+    /// unread lists together are the `[backend]` table less the shared keys.
+    #[test]
+    fn the_unread_lists_cover_every_backend_specific_key() {
+        let every = [
+            "backend.iterations=4",
+            "backend.stability_fraction=0.5",
+            "backend.damping_ratio=1.0",
+            "backend.contact_recycling=false",
+            "backend.friction_in_bias_pass=true",
+            "backend.friction_scale=2.0",
+            "backend.safety_factor=0.5",
+            "backend.local_damping=0.1",
+            "backend.tangential_ratio=0.3",
+            "backend.tangential_damping=0.4",
+            "backend.skin=0.2",
+            "backend.dt=1e-6",
+            "backend.preset=\"fast\"",
+            "backend.rotations=\"always\"",
+        ];
+        let rapier = backend_of(&every);
+        let table = toml::Value::try_from(&rapier).unwrap();
+        let shared = ["kind", "preset", "dt", "rotations"];
+        let mut specific: Vec<String> = table
+            .as_table()
+            .unwrap()
+            .keys()
+            .filter(|k| !shared.contains(&k.as_str()))
+            .map(|k| format!("backend.{k}"))
+            .collect();
+        specific.sort();
+        let dem = BackendConfig {
+            kind: BackendKind::Dem,
+            ..rapier.clone()
+        };
+        let mut named: Vec<String> = [rapier.unread_keys(), dem.unread_keys()]
+            .concat()
+            .into_iter()
+            .map(String::from)
+            .collect();
+        named.sort();
+        assert_eq!(named, specific);
+    }
+
     #[test]
     fn override_sets_nested_and_indexed_values() {
         let c = SimConfig::from_toml_str(
