@@ -85,6 +85,7 @@ impl DemBackend {
             pair_force: Vec::new(),
             adjacency: Adjacency::default(),
             layout: Layout::default(),
+            balance: Balance::default(),
             ghost: Vec::new(),
             acc: Vec::new(),
             on_footing: Vec::new(),

@@ -44,7 +44,7 @@ use self::kernel::*;
 use self::law::{LATTICE_MODE, Law, critical_step, damping_ratio, evaluate};
 use self::neighbours::{Pair, build_pairs};
 use self::state::{Body, DemFooting, Kin, WallState};
-use self::sweep::Layout;
+use self::sweep::{Balance, Layout};
 use self::walls::*;
 use super::rapier::tuning::THICKNESS;
 use super::{Backend, FootingReading, ServoFn};
@@ -79,6 +79,8 @@ pub struct DemBackend {
     /// The slots' cut into one chunk per thread, and the copy of the heads' start state
     /// the chunk before theirs reads (`sweep`); reset at list builds.
     layout: Layout,
+    /// What the regions measured of their chunks' sweep times, for the next cut.
+    balance: Balance,
     ghost: Vec<Kin>,
     /// `sweep`'s per-disk sums (x, z force and tangential force, N/m), each reset to
     /// gravity once its disk has advanced; emptied at list builds (slots move).
@@ -156,6 +158,7 @@ impl DemBackend {
         let chunks = self.chunks_now();
         if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
             let ran = self.region(left, servo);
+            self.balance.learn(&self.layout, &ran.sweep_ns, ran.steps);
             if ran.contended {
                 self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
             }

@@ -203,6 +203,8 @@ pub(super) struct Ran {
     pub(super) stopped: bool,
     pub(super) contended: bool,
     pub(super) footing: Option<(Footing, f64)>,
+    /// Per chunk, its thread's time in the sweeps, ns (what `sweep::Balance` learns from).
+    pub(super) sweep_ns: Vec<u64>,
 }
 
 /// A chunk's footing reaction terms after a step, in slot order (its nonzero `on_footing`
@@ -249,6 +251,7 @@ impl DemBackend {
             let (mut k, mut time): (u64, f64) = (0, time0);
             // The sleeps counted before the present window of `CONTENDED_WINDOW` steps.
             let mut slept_before = 0;
+            let mut sweep_ns = 0u64;
             loop {
                 {
                     let mut own = write(&forces[t]);
@@ -260,7 +263,9 @@ impl DemBackend {
                         adj,
                         next_ghost,
                     };
+                    let t0 = Instant::now();
                     sweep_chunk::<true>(&r, &mut c, &mut own);
+                    sweep_ns += t0.elapsed().as_nanos() as u64;
                 }
                 // The first thread alone decides, and the barrier tells every thread.
                 let mut bail = false;
@@ -324,6 +329,7 @@ impl DemBackend {
                         stopped,
                         contended,
                         footing: ctx.footing.map(|(f, _, vz)| (f, vz)),
+                        sweep_ns: vec![sweep_ns],
                     };
                 }
             }
@@ -340,18 +346,24 @@ impl DemBackend {
                 .map(|(t, c)| s.spawn(move || run(t + 1, c)))
                 .collect();
             let mine = first.map(|c| run(0, c));
+            let mut sweep_ns: Vec<u64> = mine.iter().flat_map(|r| r.sweep_ns.clone()).collect();
             for h in others {
-                if let Err(e) = h.join() {
-                    std::panic::resume_unwind(e);
+                match h.join() {
+                    Ok(r) => sweep_ns.extend(r.sweep_ns),
+                    Err(e) => std::panic::resume_unwind(e),
                 }
             }
-            mine.unwrap_or(Ran {
-                steps: 0,
-                due: false,
-                stopped: false,
-                contended: false,
-                footing: None,
-            })
+            mine.map_or(
+                Ran {
+                    steps: 0,
+                    due: false,
+                    stopped: false,
+                    contended: false,
+                    footing: None,
+                    sweep_ns: Vec::new(),
+                },
+                |r| Ran { sweep_ns, ..r },
+            )
         })
     }
 }

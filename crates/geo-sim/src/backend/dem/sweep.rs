@@ -43,6 +43,54 @@ pub(super) struct Layout {
     edge: Vec<bool>,
     /// The heads' slots, ascending.
     heads: Vec<usize>,
+    /// Per chunk, its estimated work (`work_before`, uncorrected), and the height (m) of
+    /// the first disk of each chunk after the first: what `Balance` learns from.
+    work: Vec<f64>,
+    cut_z: Vec<f64>,
+}
+
+/// How much longer than its estimated work each band of the last layout's chunks took to
+/// sweep, per unit: the next layout cuts at equal estimated work times this. The count
+/// model alone left a pour's threads 10-45 % apart (`docs/benchmarks/dem.md`): the floor
+/// chunk's contacts cost more than it says while grains fall, the upper chunk's disks more
+/// at rest, for no reason the counts show. The cut never changes the bits, so neither do
+/// the timings it learns from.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Balance {
+    /// Heights (m) between the bands, ascending, and one cost per band (ns per unit).
+    cut_z: Vec<f64>,
+    cost: Vec<f64>,
+}
+
+/// Regions shorter than this teach `Balance` nothing (their times are mostly noise).
+const BALANCE_MIN_STEPS: u64 = 32;
+
+impl Balance {
+    /// The cost factor of a disk at height `z`, m (1 before anything was measured).
+    fn factor(&self, z: f64) -> f64 {
+        self.cost
+            .get(self.cut_z.partition_point(|&c| c <= z))
+            .copied()
+            .unwrap_or(1.0)
+    }
+
+    /// Learns from a region of `steps` steps on `layout`, whose chunk c's sweeps took
+    /// `sweep_ns[c]` in all.
+    pub(super) fn learn(&mut self, layout: &Layout, sweep_ns: &[u64], steps: u64) {
+        if steps < BALANCE_MIN_STEPS || sweep_ns.len() != layout.work.len() {
+            return;
+        }
+        let cost: Vec<f64> = sweep_ns
+            .iter()
+            .zip(&layout.work)
+            .map(|(&ns, &w)| ns as f64 / w.max(1.0))
+            .collect();
+        if cost.iter().any(|c| !c.is_finite() || *c <= 0.0) {
+            return;
+        }
+        self.cost = cost;
+        self.cut_z = layout.cut_z.clone();
+    }
 }
 
 /// Per slot s, the estimated sweep work of slots 0..s (`work[n]` the total): a disk's
@@ -56,7 +104,13 @@ fn work_before(pairs: &[Pair], kin: &[Kin]) -> Vec<f64> {
         let d2 = (b.x[0] - a.x[0]).powi(2) + (b.x[1] - a.x[1]).powi(2);
         per[p.i as usize] += if d2 < (a.r + b.r).powi(2) { 1.0 } else { 0.2 };
     }
-    let mut work = Vec::with_capacity(kin.len() + 1);
+    prefix_sums(per)
+}
+
+/// `[0, w0, w0 + w1, ...]`.
+fn prefix_sums(per: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let per = per.into_iter();
+    let mut work = Vec::with_capacity(per.size_hint().0 + 1);
     let mut sum = 0.0;
     work.push(0.0);
     for w in per {
@@ -70,12 +124,26 @@ impl Layout {
     /// Cuts `n` slots into at most `threads` chunks of about equal work; fewer when
     /// a pair would reach past the next chunk (a packing narrower than two rows per
     /// chunk), down to one chunk and no heads.
-    pub(super) fn new(pairs: &[Pair], adj: &Adjacency, kin: &[Kin], threads: usize) -> Self {
+    /// The cut is at equal estimated work times `balance`'s measured cost of its height.
+    pub(super) fn new(
+        pairs: &[Pair],
+        adj: &Adjacency,
+        kin: &[Kin],
+        threads: usize,
+        balance: &Balance,
+    ) -> Self {
         let n = kin.len();
         if threads >= 2 && n >= 4 {
-            let work = work_before(pairs, kin);
+            let raw = work_before(pairs, kin);
+            let work = prefix_sums(
+                raw.windows(2)
+                    .zip(kin)
+                    .map(|(w, k)| (w[1] - w[0]) * balance.factor(k.x[1])),
+            );
             for t in (2..=threads.min(n / 2)).rev() {
-                if let Some(l) = Self::cut(pairs, adj, &work, t) {
+                if let Some(mut l) = Self::cut(pairs, adj, &work, t) {
+                    l.work = l.bounds.windows(2).map(|b| raw[b[1]] - raw[b[0]]).collect();
+                    l.cut_z = l.bounds[1..t].iter().map(|&s| kin[s].x[1]).collect();
                     return Self { threads, ..l };
                 }
             }
@@ -87,6 +155,8 @@ impl Layout {
             head: vec![false; n],
             edge: vec![false; n],
             heads: Vec::new(),
+            work: Vec::new(),
+            cut_z: Vec::new(),
         }
     }
 
@@ -130,6 +200,8 @@ impl Layout {
             head,
             edge,
             heads,
+            work: Vec::new(),
+            cut_z: Vec::new(),
         })
     }
 
@@ -290,7 +362,13 @@ impl DemBackend {
         };
         let n = self.kin.len();
         if !self.layout.fits(threads, n) {
-            self.layout = Layout::new(&self.pairs, &self.adjacency, &self.kin, threads);
+            self.layout = Layout::new(
+                &self.pairs,
+                &self.adjacency,
+                &self.kin,
+                threads,
+                &self.balance,
+            );
         }
         self.layout.chunks()
     }
@@ -487,7 +565,7 @@ mod tests {
     fn chunks_cover_the_slots_at_equal_work_and_mark_the_heads() {
         let (kin, pairs) = chain(100, None);
         let adj = Adjacency::of(&pairs, kin.len());
-        let l = Layout::new(&pairs, &adj, &kin, 2);
+        let l = Layout::new(&pairs, &adj, &kin, 2, &Balance::default());
         assert_eq!(l.chunks(), 2);
         // Work per slot is 1 (the disk) + 1 (its touching pair), the last disk 1: the cut
         // is in the middle, and the first disk of the second chunk is its only head.
@@ -496,8 +574,34 @@ mod tests {
         assert!(l.edge[49] && l.edge[50] && !l.edge[10] && !l.edge[90]);
         assert_eq!(l.pair_bounds, vec![0, 50, 99]);
         // Three chunks: two cuts, two heads.
-        let l3 = Layout::new(&pairs, &adj, &kin, 3);
+        let l3 = Layout::new(&pairs, &adj, &kin, 3, &Balance::default());
         assert_eq!((l3.chunks(), l3.heads().len()), (3, 2));
+    }
+
+    /// A chunk that swept twice as slowly per unit of estimated work gets less of it at
+    /// the next cut, which then equalises the measured times; a short region is ignored.
+    #[test]
+    fn the_cut_follows_the_measured_sweep_times() {
+        // The chain stood up along z, so that the bands are heights.
+        let (mut kin, pairs) = chain(100, None);
+        for k in &mut kin {
+            k.x = [0.0, k.x[0]];
+        }
+        let adj = Adjacency::of(&pairs, kin.len());
+        let l = Layout::new(&pairs, &adj, &kin, 2, &Balance::default());
+        assert_eq!(
+            (l.bounds.clone(), l.work.clone()),
+            (vec![0, 50, 100], vec![100.0, 99.0])
+        );
+        let mut balance = Balance::default();
+        balance.learn(&l, &[100_000, 198_000], BALANCE_MIN_STEPS - 1);
+        assert!(balance.cost.is_empty());
+        balance.learn(&l, &[100_000, 198_000], BALANCE_MIN_STEPS);
+        let next = Layout::new(&pairs, &adj, &kin, 2, &balance);
+        // Slots 0..50 cost 2 units at 1 each, the rest 2 units at 2 (the last 1 unit): the
+        // measured halves are 100 and 198, so the cut moves to 63 (152 against 146).
+        assert_eq!(next.bounds, vec![0, 63, 100]);
+        assert!(next.head[63] && next.heads().len() == 1);
     }
 
     #[test]
@@ -506,11 +610,11 @@ mod tests {
         // cut, two can (60 lies in the next chunk).
         let (kin, pairs) = chain(90, Some(60));
         let adj = Adjacency::of(&pairs, kin.len());
-        let l = Layout::new(&pairs, &adj, &kin, 3);
+        let l = Layout::new(&pairs, &adj, &kin, 3, &Balance::default());
         assert_eq!(l.chunks(), 2, "{:?}", l.bounds);
         assert!(l.head[60]);
         // One thread: one chunk, no heads.
-        let one = Layout::new(&pairs, &adj, &kin, 1);
+        let one = Layout::new(&pairs, &adj, &kin, 1, &Balance::default());
         assert_eq!((one.chunks(), one.heads().len()), (1, 0));
     }
 }
