@@ -157,10 +157,10 @@ impl DemBackend {
     /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
     pub(super) fn rebuild(&mut self) {
         self.builds += 1;
-        self.sort_slots();
+        let was = self.sort_slots();
         let x: Vec<[f64; 2]> = self.kin.iter().map(|k| k.x).collect();
         let r: Vec<f64> = self.kin.iter().map(|k| k.r).collect();
-        self.pairs = build_pairs(&x, &r, self.skin, &self.pairs);
+        self.pairs = build_pairs(&x, &r, self.skin, &self.pairs, was.as_deref());
         for (b, x) in self.body.iter_mut().zip(x) {
             b.x_at_build = x;
         }
@@ -175,13 +175,13 @@ impl DemBackend {
     }
 
     /// Puts the slots in the order of the cells of side 2 r_max + skin (rows of z, then x),
-    /// carrying every per-slot array and the pairs' springs along. A pair whose ends swap
-    /// order flips its normal and tangent, but not its spring: the sliding velocity
-    /// (v_j - v_i) . t - spin is the same seen from either end (`law`, tested).
-    pub(super) fn sort_slots(&mut self) {
+    /// carrying every per-slot array along, and returns the slot each disk came from (None
+    /// when none moved). The pairs keep the old slots: the next list takes their springs
+    /// (`build_pairs`).
+    pub(super) fn sort_slots(&mut self) -> Option<Vec<u32>> {
         let n = self.kin.len();
         if n < 2 {
-            return;
+            return None;
         }
         let h = 2.0 * self.kin.iter().map(|k| k.r).fold(0.0, f64::max) + self.skin;
         let x0 = self
@@ -196,18 +196,31 @@ impl DemBackend {
             .fold(f64::INFINITY, f64::min);
         let cell = |k: &Kin| {
             (
-                ((k.x[1] - z0) / h).floor() as i64,
-                ((k.x[0] - x0) / h).floor() as i64,
+                ((k.x[1] - z0) / h).floor() as usize,
+                ((k.x[0] - x0) / h).floor() as usize,
             )
         };
-        let mut perm: Vec<u32> = (0..n as u32).collect();
-        perm.sort_by_key(|&s| (cell(&self.kin[s as usize]), s));
-        if perm.iter().enumerate().all(|(q, &s)| q == s as usize) {
-            return;
+        // A counting sort by cell, stable in the slots: the order of sorting by (cell, slot),
+        // in two passes instead of a comparison sort that recomputed both keys at every
+        // comparison (half of a list build's time).
+        let cells: Vec<(usize, usize)> = self.kin.iter().map(cell).collect();
+        let cols = cells.iter().map(|c| c.1).max().unwrap_or(0) + 1;
+        let rows = cells.iter().map(|c| c.0).max().unwrap_or(0) + 1;
+        let mut start = vec![0u32; rows * cols + 1];
+        for &(r, c) in &cells {
+            start[r * cols + c + 1] += 1;
         }
-        let mut inv = vec![0u32; n];
-        for (q, &s) in perm.iter().enumerate() {
-            inv[s as usize] = q as u32;
+        for k in 0..rows * cols {
+            start[k + 1] += start[k];
+        }
+        let mut perm = vec![0u32; n];
+        for (s, &(r, c)) in cells.iter().enumerate() {
+            let at = &mut start[r * cols + c];
+            perm[*at as usize] = s as u32;
+            *at += 1;
+        }
+        if perm.iter().enumerate().all(|(q, &s)| q == s as usize) {
+            return None;
         }
         fn gather<T: Copy>(v: &[T], perm: &[u32]) -> Vec<T> {
             perm.iter().map(|&s| v[s as usize]).collect()
@@ -217,10 +230,6 @@ impl DemBackend {
         self.id = gather(&self.id, &perm);
         self.walls = gather(&self.walls, &perm);
         self.touching = gather(&self.touching, &perm);
-        for p in &mut self.pairs {
-            let (a, b) = (inv[p.i as usize], inv[p.j as usize]);
-            (p.i, p.j) = (a.min(b), a.max(b));
-        }
-        self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
+        Some(perm)
     }
 }

@@ -13,8 +13,15 @@ pub struct Pair {
 }
 
 /// All pairs within `r_i + r_j + skin`, sorted by (i, j), carrying over the springs of the
-/// pairs of `old` (also sorted).
-pub fn build_pairs(x: &[[f64; 2]], r: &[f64], skin: f64, old: &[Pair]) -> Vec<Pair> {
+/// pairs of `old` (also sorted), whose disks sat in slots `was[s]` for the present slot s
+/// (`None`: the same slots).
+pub fn build_pairs(
+    x: &[[f64; 2]],
+    r: &[f64],
+    skin: f64,
+    old: &[Pair],
+    was: Option<&[u32]>,
+) -> Vec<Pair> {
     let n = x.len();
     if n == 0 {
         return Vec::new();
@@ -52,49 +59,101 @@ pub fn build_pairs(x: &[[f64; 2]], r: &[f64], skin: f64, old: &[Pair]) -> Vec<Pa
         items[fill[c]] = k as u32;
         fill[c] += 1;
     }
-    let mut pairs = Vec::new();
+    // Slots in the grid's cell order (as the DEM sorts them at each build): a disk's
+    // partners j > i lie in its own cell (after it) and the four cells after it, which
+    // give them in ascending order; otherwise all nine cells, sorted.
+    let ordered = cells
+        .windows(2)
+        .all(|w| (w[0].1, w[0].0) <= (w[1].1, w[1].0));
+    const AFTER: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+    const ALL: [(isize, isize); 9] = [
+        (-1, -1),
+        (0, -1),
+        (1, -1),
+        (-1, 0),
+        (0, 0),
+        (1, 0),
+        (-1, 1),
+        (0, 1),
+        (1, 1),
+    ];
+    let stencil: &[(isize, isize)] = if ordered { &AFTER } else { &ALL };
+    // About as many pairs as the last list had.
+    let mut pairs = Vec::with_capacity(old.len() + old.len() / 8);
     let mut row = Vec::new();
     for a in 0..n {
         let (ci, cj) = cells[a];
         row.clear();
-        for dj in -1isize..=1 {
-            for di in -1isize..=1 {
-                let (i, j) = (ci as isize + di, cj as isize + dj);
-                if i < 0 || j < 0 || i >= nx as isize || j >= nz as isize {
+        let own = cj * nx + ci;
+        let scan = |c: usize, row: &mut Vec<u32>| {
+            for &b in &items[start[c]..start[c + 1]] {
+                let b = b as usize;
+                if b <= a {
                     continue;
                 }
-                let c = j as usize * nx + i as usize;
-                for &b in &items[start[c]..start[c + 1]] {
-                    let b = b as usize;
-                    if b <= a {
-                        continue;
-                    }
-                    let (dx, dz) = (x[b][0] - x[a][0], x[b][1] - x[a][1]);
-                    let reach = r[a] + r[b] + skin;
-                    if dx * dx + dz * dz < reach * reach {
-                        row.push(b as u32);
-                    }
+                let (dx, dz) = (x[b][0] - x[a][0], x[b][1] - x[a][1]);
+                let reach = r[a] + r[b] + skin;
+                if dx * dx + dz * dz < reach * reach {
+                    row.push(b as u32);
                 }
             }
+        };
+        if ordered {
+            scan(own, &mut row);
         }
-        row.sort_unstable();
+        for &(di, dj) in stencil {
+            let (i, j) = (ci as isize + di, cj as isize + dj);
+            if i < 0 || j < 0 || i >= nx as isize || j >= nz as isize {
+                continue;
+            }
+            scan(j as usize * nx + i as usize, &mut row);
+        }
+        if !ordered {
+            row.sort_unstable();
+        }
         pairs.extend(row.iter().map(|&b| Pair {
             i: a as u32,
             j: b,
             ..Pair::default()
         }));
     }
-    // Carry the springs over (both lists sorted by (i, j)).
-    let mut k = 0;
-    for p in &mut pairs {
-        while k < old.len() && (old[k].i, old[k].j) < (p.i, p.j) {
-            k += 1;
+    carry_springs(&mut pairs, old, was, n);
+    pairs
+}
+
+/// Copies each pair's spring from the same two disks' pair in `old`. A pair whose ends
+/// swapped order keeps its spring: the sliding velocity is the same seen from either end
+/// (`super::law`, tested).
+fn carry_springs(pairs: &mut [Pair], old: &[Pair], was: Option<&[u32]>, n: usize) {
+    let Some(was) = was else {
+        // The same slots: both lists sorted by (i, j).
+        let mut k = 0;
+        for p in pairs {
+            while k < old.len() && (old[k].i, old[k].j) < (p.i, p.j) {
+                k += 1;
+            }
+            if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
+                p.us = old[k].us;
+            }
         }
-        if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
-            p.us = old[k].us;
+        return;
+    };
+    // Each old slot's run of pairs (old is sorted by i), searched for the old j.
+    let mut start = vec![0usize; n + 1];
+    for q in old {
+        start[q.i as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    for p in pairs {
+        let (a, b) = (was[p.i as usize], was[p.j as usize]);
+        let (i, j) = (a.min(b), a.max(b));
+        let run = &old[start[i as usize]..start[i as usize + 1]];
+        if let Some(q) = run.iter().find(|q| q.j == j) {
+            p.us = q.us;
         }
     }
-    pairs
 }
 
 #[cfg(test)]
@@ -111,7 +170,7 @@ mod tests {
             r.push(0.005 + 0.0002 * ((k * 13) % 5) as f64);
         }
         let skin = 0.002;
-        let pairs = build_pairs(&x, &r, skin, &[]);
+        let pairs = build_pairs(&x, &r, skin, &[], None);
         let mut brute = Vec::new();
         for a in 0..x.len() {
             for b in a + 1..x.len() {
@@ -123,10 +182,62 @@ mod tests {
         }
         let got: Vec<(u32, u32)> = pairs.iter().map(|p| (p.i, p.j)).collect();
         assert_eq!(got, brute);
+        // The same disks in the grid's cell order take the four-cell stencil: the same
+        // pairs, renumbered.
+        let h = 2.0 * r.iter().cloned().fold(0.0, f64::max) + skin;
+        let (x0, z0) = x.iter().fold((f64::INFINITY, f64::INFINITY), |m, p| {
+            (m.0.min(p[0]), m.1.min(p[1]))
+        });
+        let key = |p: &[f64; 2]| {
+            (
+                ((p[1] - z0) / h).floor() as i64,
+                ((p[0] - x0) / h).floor() as i64,
+            )
+        };
+        let mut order: Vec<usize> = (0..x.len()).collect();
+        order.sort_by_key(|&s| (key(&x[s]), s));
+        let xs: Vec<[f64; 2]> = order.iter().map(|&s| x[s]).collect();
+        let rs: Vec<f64> = order.iter().map(|&s| r[s]).collect();
+        let sorted = build_pairs(&xs, &rs, skin, &[], None);
+        let mut back: Vec<(u32, u32)> = sorted
+            .iter()
+            .map(|p| {
+                let (a, b) = (order[p.i as usize] as u32, order[p.j as usize] as u32);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        back.sort_unstable();
+        assert_eq!(back, brute);
+        assert!(
+            sorted
+                .windows(2)
+                .all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j))
+        );
         // Springs are carried over.
         let mut old = pairs.clone();
         old[3].us = 1.5;
-        let again = build_pairs(&x, &r, skin, &old);
+        let again = build_pairs(&x, &r, skin, &old, None);
         assert_eq!(again[3].us, 1.5);
+        // The disks in reverse slots (slot s held disk n - 1 - s): every pair finds its
+        // spring, though its ends swapped order.
+        let n = x.len();
+        let was: Vec<u32> = (0..n as u32).rev().collect();
+        let xr: Vec<[f64; 2]> = was.iter().map(|&s| x[s as usize]).collect();
+        let rr: Vec<f64> = was.iter().map(|&s| r[s as usize]).collect();
+        let springs: Vec<Pair> = pairs
+            .iter()
+            .enumerate()
+            .map(|(k, p)| Pair {
+                us: 1.0 + k as f64,
+                ..*p
+            })
+            .collect();
+        let moved = build_pairs(&xr, &rr, skin, &springs, Some(&was));
+        assert_eq!(moved.len(), springs.len());
+        for p in &moved {
+            let (a, b) = (was[p.i as usize], was[p.j as usize]);
+            let q = springs.iter().find(|q| (q.i, q.j) == (a.min(b), a.max(b)));
+            assert_eq!(Some(p.us), q.map(|q| q.us));
+        }
     }
 }
