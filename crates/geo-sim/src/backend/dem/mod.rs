@@ -158,9 +158,12 @@ impl DemBackend {
         let chunks = self.chunks_now();
         if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
             let ran = self.region(left, servo);
-            self.balance.learn(&self.layout, &ran.sweep_ns, ran.steps);
             if ran.contended {
                 self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
+            } else {
+                // (The times of a region whose threads waited for the cores say nothing of
+                // its chunks.)
+                self.balance.learn(&self.layout, &ran.sweep_ns, ran.steps);
             }
             if ran.due {
                 self.rebuild_due.store(true, Ordering::Relaxed);
