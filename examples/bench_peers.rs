@@ -4,7 +4,13 @@
 //! ```text
 //! apt-get install -y lammps yade                  # Debian's packages, once
 //! cargo run --release --example bench_peers [-- STEPS]
+//! cargo run --release --example bench_peers -- pour [SEED ...]   # whole Case 1 pours
 //! ```
+//! With `pour`: the Case 1 pour of each SEED (default 5) from the same cloud, the DEM's to
+//! rest at the scene's E = 1e10 Pa (`mesogeo run`'s pour, on the pool's threads) against
+//! LAMMPS's set-up of docs/benchmarks/peers.md (k_n = 5e7 N/m, 500 000 steps, the pour
+//! the issue's 155 s refers to) on 1 and 2 processes, in one run: the ratios do not depend
+//! on how busy the host is.
 //! The scene is `bench_dem`'s: 5000 disks of D = 0.01 m on a triangular lattice 1e-4 D
 //! apart, compressing under gravity (every disk in contact, like a settled pile). Both codes
 //! get the same stiffness k_n = 5e7 N/m (the LAMMPS set-up of docs/benchmarks/peers.md, E r), k_t = k_n / 4,
@@ -29,7 +35,7 @@ use std::time::Instant;
 use mesogeo::SceneConfig;
 use mesogeo::geo_sim::backend::Backend;
 use mesogeo::geo_sim::backend::dem::DemBackend;
-use mesogeo::geo_sim::generate::{DiskInit, triangular_lattice};
+use mesogeo::geo_sim::generate::{DiskInit, pour_cloud, triangular_lattice};
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 const KN: f64 = 5e7;
@@ -225,11 +231,48 @@ fn run_dem(cfg: &SceneConfig, cloud: &[DiskInit], steps: u64, threads: usize) ->
     })
 }
 
+/// LAMMPS's steps for a whole pour: where the set-up of docs/benchmarks/peers.md reached an
+/// rms speed below 1e-3 m/s.
+const POUR_STEPS: u64 = 500_000;
+
+/// Whole Case 1 pours of `seeds`, the DEM's to rest against LAMMPS's `POUR_STEPS`, from the
+/// same cloud.
+fn pours(lammps_cfg: &SceneConfig, seeds: &[u64]) {
+    let cfg = SceneConfig::load(
+        std::path::Path::new(SCENE),
+        &["backend.kind=\"dem\"".into()],
+    )
+    .expect("scene");
+    println!(
+        "machine: nproc = {}; {} disks; the DEM at E = {:e} Pa to rest, LAMMPS at k_n = {KN} N/m \
+         for {POUR_STEPS} steps of {DT} s",
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        cfg.particles.count,
+        cfg.particles.youngs_modulus
+    );
+    println!(
+        "| seed | DEM s (pool threads) | DEM steps | LAMMPS 1 process s | LAMMPS 2 processes s | \
+         LAMMPS 1 / DEM | LAMMPS 2 / DEM |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for &seed in seeds {
+        let cloud = pour_cloud(&cfg, seed).expect("cloud");
+        let dir = tempfile::tempdir().expect("temp dir");
+        lammps_files(dir.path(), &cloud, lammps_cfg, POUR_STEPS);
+        let dem = mesogeo::geo_sim::scene::pour::pour(&cfg, seed, &mut |_| {}).expect("pour");
+        let cell = |procs| match run_lammps(dir.path(), procs) {
+            Ok(l) => (format!("{l:.1}"), format!("{:.2}", l / dem.wall_time)),
+            Err(e) => (e, "-".into()),
+        };
+        let ((l1, r1), (l2, r2)) = (cell(1), cell(2));
+        println!(
+            "| {seed} | {:.2} | {} | {l1} | {l2} | {r1} | {r2} |",
+            dem.wall_time, dem.snapshot.meta.steps
+        );
+    }
+}
+
 fn main() {
-    let steps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20_000);
     // k_n = E t with t = 1 m: E = 5e7 Pa gives LAMMPS's k_n.
     let cfg = SceneConfig::load(
         std::path::Path::new(SCENE),
@@ -241,6 +284,18 @@ fn main() {
         ],
     )
     .expect("scene");
+    if std::env::args().nth(1).as_deref() == Some("pour") {
+        let seeds: Vec<u64> = std::env::args()
+            .skip(2)
+            .filter_map(|s| s.parse().ok())
+            .collect();
+        pours(&cfg, if seeds.is_empty() { &[5] } else { &seeds });
+        return;
+    }
+    let steps: u64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000);
     let cloud = triangular_lattice(
         cfg.particles.count as usize,
         cfg.domain.width,
