@@ -345,25 +345,22 @@ impl DemBackend {
                 .enumerate()
                 .map(|(t, c)| s.spawn(move || run(t + 1, c)))
                 .collect();
-            let mine = first.map(|c| run(0, c));
-            let mut sweep_ns: Vec<u64> = mine.iter().flat_map(|r| r.sweep_ns.clone()).collect();
+            let mut mine = first.map(|c| run(0, c)).unwrap_or(Ran {
+                steps: 0,
+                due: false,
+                stopped: false,
+                contended: false,
+                footing: None,
+                sweep_ns: Vec::new(),
+            });
+            // The other chunks' sweep times after this thread's, in chunk order.
             for h in others {
                 match h.join() {
-                    Ok(r) => sweep_ns.extend(r.sweep_ns),
+                    Ok(r) => mine.sweep_ns.extend(r.sweep_ns),
                     Err(e) => std::panic::resume_unwind(e),
                 }
             }
-            mine.map_or(
-                Ran {
-                    steps: 0,
-                    due: false,
-                    stopped: false,
-                    contended: false,
-                    footing: None,
-                    sweep_ns: Vec::new(),
-                },
-                |r| Ran { sweep_ns, ..r },
-            )
+            mine
         })
     }
 }
