@@ -36,6 +36,15 @@ pub struct BackendConfig {
     /// `friction_in_bias_pass`, default false).
     #[serde(default)]
     pub friction_in_bias_pass: Option<bool>,
+    /// rapier: biased (overlap-correcting) solver passes per substep (rapier's
+    /// `num_internal_pgs_iterations`, default 1), in which only the normal impulses act.
+    #[serde(default)]
+    pub pgs_iterations: Option<u32>,
+    /// rapier: unbiased (relax) solver passes per substep, after the positions move
+    /// (rapier's `num_internal_stabilization_iterations`, default 1): the only passes that
+    /// solve friction unless `friction_in_bias_pass`.
+    #[serde(default)]
+    pub stabilization_iterations: Option<u32>,
     /// rapier: factor on every Coulomb coefficient handed to rapier (disks, floor, walls),
     /// default the preset's (`balanced` 2.25, else 1): rapier's contacts hold less friction
     /// than their coefficient (it solves friction only outside the pass that pushes
@@ -88,6 +97,8 @@ impl Default for BackendConfig {
             damping_ratio: None,
             contact_recycling: None,
             friction_in_bias_pass: None,
+            pgs_iterations: None,
+            stabilization_iterations: None,
             friction_scale: None,
             safety_factor: None,
             local_damping: None,
@@ -170,6 +181,8 @@ impl BackendConfig {
             damping_ratio,
             contact_recycling,
             friction_in_bias_pass,
+            pgs_iterations,
+            stabilization_iterations,
             friction_scale,
             safety_factor,
             local_damping,
@@ -185,6 +198,11 @@ impl BackendConfig {
             (
                 "backend.friction_in_bias_pass",
                 friction_in_bias_pass.is_some(),
+            ),
+            ("backend.pgs_iterations", pgs_iterations.is_some()),
+            (
+                "backend.stabilization_iterations",
+                stabilization_iterations.is_some(),
             ),
             ("backend.friction_scale", friction_scale.is_some()),
         ];
@@ -219,6 +237,18 @@ impl BackendConfig {
         }
         if let Some(z) = b.damping_ratio {
             check("backend.damping_ratio", z, 0.0, 100.0, "0 to 100")?;
+        }
+        if let Some(it) = b.pgs_iterations {
+            check_u("backend.pgs_iterations", it as f64, 1.0, 100.0, "1 to 100")?;
+        }
+        if let Some(it) = b.stabilization_iterations {
+            check_u(
+                "backend.stabilization_iterations",
+                it as f64,
+                0.0,
+                100.0,
+                "0 to 100",
+            )?;
         }
         if let Some(f) = b.friction_scale {
             check("backend.friction_scale", f, 0.0, 10.0, "0 to 10")?;

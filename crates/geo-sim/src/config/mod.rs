@@ -286,6 +286,32 @@ mod tests {
         assert_eq!(BackendConfig::default().preset(), Preset::Balanced);
     }
 
+    /// rapier's pass counts are range-checked, the error naming the key and its range: at
+    /// least one push pass (none would leave overlaps uncorrected), and any number of relax
+    /// passes from none.
+    #[test]
+    fn the_solver_passes_are_range_checked() {
+        let err = |set: &str| {
+            SimConfig::from_toml_str(MIN, "t", &[set.to_string()])
+                .unwrap_err()
+                .to_string()
+        };
+        let e = err("backend.pgs_iterations=0");
+        assert!(
+            e.contains("backend.pgs_iterations") && e.contains("1 to 100"),
+            "{e}"
+        );
+        let e = err("backend.stabilization_iterations=101");
+        assert!(
+            e.contains("backend.stabilization_iterations") && e.contains("0 to 100"),
+            "{e}"
+        );
+        assert_eq!(
+            backend_of(&["backend.stabilization_iterations=0"]).stabilization_iterations,
+            Some(0)
+        );
+    }
+
     #[test]
     fn the_other_backends_keys_are_named_as_unread() {
         let both = ["backend.friction_scale=2.0", "backend.skin=0.2"];
@@ -309,6 +335,8 @@ mod tests {
             "backend.damping_ratio=1.0",
             "backend.contact_recycling=false",
             "backend.friction_in_bias_pass=true",
+            "backend.pgs_iterations=2",
+            "backend.stabilization_iterations=2",
             "backend.friction_scale=2.0",
             "backend.safety_factor=0.5",
             "backend.local_damping=0.1",

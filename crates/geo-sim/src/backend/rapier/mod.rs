@@ -93,6 +93,12 @@ impl RapierBackend {
         if let Some(f) = cfg.backend.friction_in_bias_pass {
             ip.friction_in_bias_pass = f;
         }
+        if let Some(n) = cfg.backend.pgs_iterations {
+            ip.num_internal_pgs_iterations = n as usize;
+        }
+        if let Some(n) = cfg.backend.stabilization_iterations {
+            ip.num_internal_stabilization_iterations = n as usize;
+        }
 
         let p = &cfg.particles;
         let scale = tuning.friction_scale;
@@ -529,6 +535,42 @@ mod tests {
             s.disks[0].vx,
             s.disks[0].omega,
         )
+    }
+
+    /// The pass counts reach rapier's solver; unset, rapier's own (1 and 1) stay.
+    #[test]
+    fn the_solver_passes_reach_rapier() {
+        let cloud = [DiskInit {
+            x: 0.0,
+            z: 0.005,
+            radius: 0.005,
+        }];
+        let set = one_disk_scene(&[
+            "backend.pgs_iterations=3",
+            "backend.stabilization_iterations=2",
+        ]);
+        let ip = RapierBackend::new(&set, &cloud, 0)
+            .unwrap()
+            .world
+            .integration_parameters;
+        assert_eq!(
+            (
+                ip.num_internal_pgs_iterations,
+                ip.num_internal_stabilization_iterations
+            ),
+            (3, 2)
+        );
+        let ip = RapierBackend::new(&one_disk_scene(&[]), &cloud, 0)
+            .unwrap()
+            .world
+            .integration_parameters;
+        assert_eq!(
+            (
+                ip.num_internal_pgs_iterations,
+                ip.num_internal_stabilization_iterations
+            ),
+            (1, 1)
+        );
     }
 
     /// Static friction must hold a disk that cannot roll (f = -F), and a free disk must roll
