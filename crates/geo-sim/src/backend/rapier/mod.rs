@@ -545,32 +545,22 @@ mod tests {
             z: 0.005,
             radius: 0.005,
         }];
-        let set = one_disk_scene(&[
+        let passes = |sets: &[&str]| {
+            let ip = RapierBackend::new(&one_disk_scene(sets), &cloud, 0)
+                .unwrap()
+                .world
+                .integration_parameters;
+            (
+                ip.num_internal_pgs_iterations,
+                ip.num_internal_stabilization_iterations,
+            )
+        };
+        let set = [
             "backend.pgs_iterations=3",
             "backend.stabilization_iterations=2",
-        ]);
-        let ip = RapierBackend::new(&set, &cloud, 0)
-            .unwrap()
-            .world
-            .integration_parameters;
-        assert_eq!(
-            (
-                ip.num_internal_pgs_iterations,
-                ip.num_internal_stabilization_iterations
-            ),
-            (3, 2)
-        );
-        let ip = RapierBackend::new(&one_disk_scene(&[]), &cloud, 0)
-            .unwrap()
-            .world
-            .integration_parameters;
-        assert_eq!(
-            (
-                ip.num_internal_pgs_iterations,
-                ip.num_internal_stabilization_iterations
-            ),
-            (1, 1)
-        );
+        ];
+        assert_eq!(passes(&set), (3, 2));
+        assert_eq!(passes(&[]), (1, 1));
     }
 
     /// Static friction must hold a disk that cannot roll (f = -F), and a free disk must roll
