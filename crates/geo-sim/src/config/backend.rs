@@ -42,7 +42,8 @@ pub struct BackendConfig {
     pub pgs_iterations: Option<u32>,
     /// rapier: unbiased (relax) solver passes per substep, after the positions move
     /// (rapier's `num_internal_stabilization_iterations`, default 1): the only passes that
-    /// solve friction unless `friction_in_bias_pass`.
+    /// solve friction unless `friction_in_bias_pass`. 0 solves friction in the push pass,
+    /// which, like `friction_in_bias_pass`, kept a Case 1 pour from coming to rest.
     #[serde(default)]
     pub stabilization_iterations: Option<u32>,
     /// rapier: factor on every Coulomb coefficient handed to rapier (disks, floor, walls),
