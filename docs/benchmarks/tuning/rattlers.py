@@ -10,6 +10,7 @@ floor (z = 0).
 """
 
 import math
+import os
 import statistics
 import sys
 
@@ -17,6 +18,10 @@ import pyarrow.parquet as pq
 
 
 def describe(run):
+    for table in ("particles", "contacts"):
+        if not os.path.isfile(f"{run}/{table}.parquet"):
+            sys.exit(f"{run}: no {table}.parquet (a `mesogeo run` folder whose "
+                     f"output.tables include particles and contacts)")
     p = pq.read_table(f"{run}/particles.parquet").to_pydict()
     c = pq.read_table(f"{run}/contacts.parquet").to_pydict()
     n = len(p["id"])
