@@ -108,6 +108,7 @@ impl DemBackend {
             footing: None,
             region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             solo_until: None,
+            free_flight: true,
         };
         b.rebuild();
         Ok(b)
@@ -166,6 +167,10 @@ impl DemBackend {
         }
         self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
         self.adjacency = Adjacency::of(&self.pairs, self.kin.len());
+        if self.footing.is_none() && self.free_flight {
+            let a = &mut self.adjacency;
+            a.mark_free(&self.kin, &self.touching, &self.domain, self.skin);
+        }
         self.layout = Layout::default();
         self.acc.clear();
         // Zeros: a pair apart leaves its slot untouched (see `sweep`).

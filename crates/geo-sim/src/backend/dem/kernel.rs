@@ -1,5 +1,5 @@
-//! The contact kernel: a pair's force, a disk's update, the pairs' dashpots and the
-//! per-disk index of its pairs.
+//! The contact kernel: a pair's force, a disk's update (and a free disk's, `fly`), the
+//! pairs' dashpots and the per-disk index of its pairs.
 
 use geo_core::{Domain, Footing};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -90,12 +90,6 @@ pub(super) fn advance(
 ) {
     let dt = ctx.dt;
     let d = ctx.d;
-    // YADE's `cundallDamping2nd`: the sign is taken against the on-step velocity
-    // v(t) ~ v(t - dt/2) + a dt / 2, not the half-step one, which lags a fast oscillation
-    // by half a step and damps it less. `inv` is 1/m or 1/I.
-    // (`copysign`, not `signum`: the same for every number, without signum's NaN test.)
-    let damp =
-        |f: f64, v: f64, inv: f64| f * (1.0 - d * 1f64.copysign(f * (v + 0.5 * dt * f * inv)));
     let tq = k.r * f[2];
     // Most disks are far from every boundary: skip the four tests.
     let (fw, tw, ff) = if *live == 0 && clear(&ctx.domain, ctx.footing, k.x, k.r) {
@@ -105,19 +99,57 @@ pub(super) fn advance(
         boundary_forces(&ctx.law, &ctx.domain, ctx.footing, wall, live, disk, dt)
     };
     *fz_footing = ff;
-    let fx = damp(f[0] + fw[0], k.v[0], b.inv_m);
-    let fz = damp(f[1] + fw[1], k.v[1], b.inv_m);
+    let fx = damp(d, dt, f[0] + fw[0], k.v[0], b.inv_m);
+    let fz = damp(d, dt, f[1] + fw[1], k.v[1], b.inv_m);
     k.v[0] += dt * fx * b.inv_m;
     k.v[1] += dt * fz * b.inv_m;
     k.x[0] += dt * k.v[0];
     k.x[1] += dt * k.v[1];
+    flag_build(ctx, k, b);
+    if ctx.rotations {
+        let t = damp(d, dt, tq + tw, k.omega, b.inv_inertia);
+        k.omega += dt * t * b.inv_inertia;
+    }
+}
+
+/// YADE's `cundallDamping2nd` on one degree of freedom: the force `f` less d of it when it
+/// drives the motion. The sign is taken against the on-step velocity
+/// v(t) ~ v(t - dt/2) + a dt / 2, not the half-step one, which lags a fast oscillation by
+/// half a step and damps it less. `inv` is 1/m or 1/I. (`copysign`, not `signum`: the
+/// same for every number, without signum's NaN test.)
+#[inline(always)]
+fn damp(d: f64, dt: f64, f: f64, v: f64, inv: f64) -> f64 {
+    f * (1.0 - d * 1f64.copysign(f * (v + 0.5 * dt * f * inv)))
+}
+
+/// Flags the next list build when the disk has moved farther than skin / 2 since the last.
+#[inline(always)]
+fn flag_build(ctx: &StepCtx, k: &Kin, b: &Body) {
     let x0 = b.x_at_build;
     if (k.x[0] - x0[0]).powi(2) + (k.x[1] - x0[1]).powi(2) > ctx.half_skin2 {
         ctx.due.store(true, Ordering::Relaxed);
     }
+}
+
+/// `advance` for a disk in free flight (`Adjacency::free`: no pair listed, no boundary
+/// within reach before the next list build): its sum is gravity alone and it meets no
+/// boundary, so the x force, the torque and the footing's force are +0 and only the z
+/// force is damped. The same operations on the same values as `advance` (x + 0.0 is kept:
+/// it turns -0 into +0), so the same bits, without the tests: the falling cloud of a pour
+/// is most of its disks for a third of its steps (`docs/benchmarks/dem.md`, "Free flight").
+#[inline(always)]
+pub(super) fn fly(ctx: &StepCtx, k: &mut Kin, b: &Body, fz_footing: &mut f64) {
+    let dt = ctx.dt;
+    *fz_footing = 0.0;
+    // damp(+0, v) = +0 (1 -+ d) = +0, and dt * +0 * inv = +0.
+    let fz = damp(ctx.d, dt, b.start_sum(ctx.g)[1] + 0.0, k.v[1], b.inv_m);
+    k.v[0] += 0.0;
+    k.v[1] += dt * fz * b.inv_m;
+    k.x[0] += dt * k.v[0];
+    k.x[1] += dt * k.v[1];
+    flag_build(ctx, k, b);
     if ctx.rotations {
-        let t = damp(tq + tw, k.omega, b.inv_inertia);
-        k.omega += dt * t * b.inv_inertia;
+        k.omega += 0.0;
     }
 }
 
@@ -153,6 +185,9 @@ pub(super) struct Adjacency {
     /// `other[start[d]..start[d + 1]]` are the pairs with j = d.
     pub(super) start: Vec<u32>,
     pub(super) other: Vec<u32>,
+    /// Per disk: in free flight until the next list build (`mark_free`); empty when none
+    /// may be.
+    pub(super) free: Vec<bool>,
 }
 
 impl Adjacency {
@@ -174,7 +209,32 @@ impl Adjacency {
             other[*at as usize] = k as u32;
             *at += 1;
         }
-        Self { own, start, other }
+        Self {
+            own,
+            start,
+            other,
+            free: Vec::new(),
+        }
+    }
+
+    /// Marks the disks in free flight: no pair listed, no live boundary contact, and more
+    /// than `margin` (m) from the floor and both walls. The list is rebuilt before any disk
+    /// has moved skin / 2, so with a margin of at least that no pair, wall or floor can
+    /// reach them before. (Not for a scene with a footing, which moves.)
+    pub(super) fn mark_free(&mut self, kin: &[Kin], touching: &[u8], domain: &Domain, margin: f64) {
+        self.free = kin
+            .iter()
+            .zip(touching)
+            .enumerate()
+            .map(|(d, (k, &live))| {
+                live == 0
+                    && self.own(d).is_empty()
+                    && self.other(d).is_empty()
+                    && k.x[1] - k.r > margin
+                    && k.x[0] - k.r - domain.left() > margin
+                    && domain.right() - k.x[0] - k.r > margin
+            })
+            .collect();
     }
 
     pub(super) fn own(&self, i: usize) -> std::ops::Range<usize> {

@@ -120,6 +120,9 @@ pub struct DemBackend {
     /// Until then, one chunk: the last region found the cores held by other processes
     /// (`region::CONTENDED_SLEEPS`).
     solo_until: Option<std::time::Instant>,
+    /// Disks without neighbours take `kernel::fly` (the same bits); false only in the
+    /// tests that compare the two paths.
+    free_flight: bool,
 }
 
 /// The step's constants of a `DemBackend`, borrowing its fields one by one (a method
@@ -398,6 +401,8 @@ impl Backend for DemBackend {
 
     fn add_footing(&mut self, footing: Footing, mu: f64) {
         self.rotations |= mu > 0.0;
+        // No disk flies free past a footing (`Adjacency::mark_free`).
+        self.adjacency.free.clear();
         for (w, t) in self.walls.iter_mut().zip(&mut self.touching) {
             w[3] = WallState::default();
             *t &= !FOOTING_BIT;

@@ -5,7 +5,10 @@
 //! **The sweep** (one chunk): disk i evaluates its own run of pairs (all with j > i, so both
 //! ends still hold the step's start state), adds each force to itself and its opposite to
 //! j's accumulator; i's sum is then complete (its j-side pairs came from earlier disks) and
-//! i is advanced at once. One pass over memory, and no per-pair force buffer.
+//! i is advanced at once. One pass over memory, and no per-pair force buffer. A disk in
+//! free flight (no pair listed and no boundary within reach until the next list build:
+//! most of a pour's falling cloud) takes `kernel::fly`, the same update without its
+//! tests.
 //!
 //! **Chunks.** Slots are sorted along the cell grid (rows of z), so a pair's j lies within
 //! about two rows of its i and a chunk's pairs reach at most into the next chunk. A disk
@@ -25,7 +28,9 @@
 
 use rayon::prelude::*;
 
-use super::{Adjacency, Body, DemBackend, Kin, PairForce, StepCtx, WallState, advance, pair_force};
+use super::{
+    Adjacency, Body, DemBackend, Kin, PairForce, StepCtx, WallState, advance, fly, pair_force,
+};
 use crate::backend::dem::neighbours::Pair;
 
 /// How the slots are cut into chunks, for the thread count it was made for.
@@ -62,6 +67,10 @@ pub(super) struct Balance {
     cost: Vec<f64>,
 }
 
+/// A free disk's update (`kernel::fly`) in units of a disk's update (`work_before`): the
+/// first 0.1 s of a pour (nine disks in ten flying) took 0.64 of the time on one thread.
+const FLY_WORK: f64 = 0.6;
+
 /// Regions shorter than this teach `Balance` nothing (their times are mostly noise).
 const BALANCE_MIN_STEPS: u64 = 32;
 
@@ -95,10 +104,19 @@ impl Balance {
 
 /// Per slot s, the estimated sweep work of slots 0..s (`work[n]` the total): a disk's
 /// update and a touching pair cost about one unit each, a pair apart (a distance test)
-/// a fifth: pairs alone would leave the falling top of a pour (many disks, few pairs) to
-/// one thread, and pairs without their contacts a compressed bottom more work than the top.
-fn work_before(pairs: &[Pair], kin: &[Kin]) -> Vec<f64> {
-    let mut per = vec![1.0; kin.len()];
+/// a fifth, a disk in free flight (`kernel::fly`) `FLY_WORK`: pairs alone would leave the
+/// falling top of a pour (many disks, few pairs) to one thread, and pairs without their
+/// contacts a compressed bottom more work than the top.
+fn work_before(pairs: &[Pair], adj: &Adjacency, kin: &[Kin]) -> Vec<f64> {
+    let mut per: Vec<f64> = (0..kin.len())
+        .map(|d| {
+            if adj.free.get(d) == Some(&true) {
+                FLY_WORK
+            } else {
+                1.0
+            }
+        })
+        .collect();
     for p in pairs {
         let (a, b) = (&kin[p.i as usize], &kin[p.j as usize]);
         let d2 = (b.x[0] - a.x[0]).powi(2) + (b.x[1] - a.x[1]).powi(2);
@@ -134,7 +152,7 @@ impl Layout {
     ) -> Self {
         let n = kin.len();
         if threads >= 2 && n >= 4 {
-            let raw = work_before(pairs, kin);
+            let raw = work_before(pairs, adj, kin);
             let work = prefix_sums(
                 raw.windows(2)
                     .zip(kin)
@@ -242,6 +260,8 @@ pub(super) struct Chunk<'a> {
     acc: &'a mut [[f64; 3]],
     pairs: &'a mut [Pair],
     cn: &'a [f64],
+    /// Some of its disks are in free flight (`Adjacency::free`): the sweep tests each.
+    fly: bool,
 }
 
 impl Chunk<'_> {
@@ -335,6 +355,10 @@ impl DemBackend {
                     acc,
                     pairs,
                     cn: &pair_cn[pair_bounds[c]..pair_bounds[c + 1]],
+                    fly: adjacency
+                        .free
+                        .get(bounds[c]..bounds[c + 1])
+                        .is_some_and(|f| f.contains(&true)),
                 },
             )
             .collect();
@@ -457,8 +481,29 @@ pub(super) fn finish_heads(
 /// (`Layout::edge`) take the path that tests heads and the chunk's end per pair, which
 /// would otherwise cost every pair.
 pub(super) fn sweep_chunk<const CUT: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce]) {
+    // The test for free flight only where some disk flies: it cost the settling pile,
+    // which has none, 2-5 % of its step.
+    if c.fly {
+        sweep_disks::<CUT, true>(r, c, forces);
+    } else {
+        sweep_disks::<CUT, false>(r, c, forces);
+    }
+}
+
+/// `sweep_chunk`'s loop; `FLY`: some disks are in free flight. Not inlined: each variant
+/// is then compiled as the one loop it is.
+#[inline(never)]
+fn sweep_disks<const CUT: bool, const FLY: bool>(
+    r: &Reads,
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+) {
     for li in 0..c.kin.len() {
         let i = li + c.start;
+        if FLY && r.adj.free[i] {
+            fly(r.ctx, &mut c.kin[li], &c.body[li], &mut c.on_footing[li]);
+            continue;
+        }
         if CUT && r.layout.edge[i] {
             disk_pairs::<true>(r, c, forces, li);
             if r.layout.head[i] {

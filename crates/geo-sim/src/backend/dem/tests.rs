@@ -266,3 +266,84 @@ fn stepping_solo_for_a_while_keeps_the_bits() {
     assert_eq!(one.disks, switched.disks);
     assert_eq!(one.contacts, switched.contacts);
 }
+
+/// A disk in free flight (`kernel::fly`) steps to the same bits as `advance` with gravity
+/// alone, through the cases that +0.0 additions and the damping's sign could tell apart:
+/// signed zeros, a disk thrown upwards (the sign turns), spin, no and heavy damping.
+#[test]
+fn free_flight_is_the_plain_update_to_the_bit() {
+    let mut b = DemBackend::new(&scene(&[]), &pour_cloud(&scene(&[]), 1).unwrap(), 1).unwrap();
+    let body = b.body[0];
+    for d in [0.0, 0.05, 0.7] {
+        b.local_damping = d;
+        for rotations in [false, true] {
+            b.rotations = rotations;
+            let ctx = step_ctx!(b);
+            for (v, omega) in [
+                ([0.0, 0.0], 0.0),
+                ([-0.0, -0.0], -0.0),
+                ([0.3, -2.0], 5.0),
+                ([-0.0, 1.5], -3.0),
+            ] {
+                let start = Kin {
+                    x: [0.01, 0.1],
+                    v,
+                    omega,
+                    r: b.kin[0].r,
+                };
+                let (mut plain, mut flying) = (start, start);
+                let (mut fz_plain, mut fz_flying) = (1.0, 1.0);
+                for step in 0..400 {
+                    let (mut wall, mut live) = ([WallState::default(); 4], 0);
+                    let f = body.start_sum(ctx.g);
+                    advance(
+                        &ctx,
+                        &mut plain,
+                        &body,
+                        &mut wall,
+                        &mut live,
+                        &mut fz_plain,
+                        f,
+                    );
+                    fly(&ctx, &mut flying, &body, &mut fz_flying);
+                    let bits = |k: &Kin| [k.x, k.v, [k.omega, 0.0]].map(|p| p.map(f64::to_bits));
+                    assert_eq!(bits(&plain), bits(&flying), "d {d}, {v:?}, step {step}");
+                    assert_eq!(fz_plain.to_bits(), fz_flying.to_bits());
+                }
+            }
+        }
+    }
+}
+
+/// A pour whose falling cloud flies free (most of its disks at the first list build)
+/// gives the bits of the same pour without free flight, on one thread and on two.
+#[test]
+fn a_pour_with_free_flight_keeps_the_bits() {
+    let cfg = scene(&["particles.count=600", "domain.width=0.6"]);
+    let cloud = pour_cloud(&cfg, 2).unwrap();
+    let run = |threads: usize, free_flight: bool| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut b = DemBackend::new(&cfg, &cloud, 2).unwrap();
+                b.region_threads = usize::MAX;
+                b.free_flight = free_flight;
+                b.rebuild();
+                let flying = b.adjacency.free.iter().filter(|&&f| f).count();
+                b.step(3000);
+                (b.snapshot(), b.builds, flying)
+            })
+    };
+    let (plain, builds, none) = run(1, false);
+    assert_eq!(none, 0);
+    assert!(builds > 3, "the list was rebuilt: {builds}");
+    assert!(!plain.contacts.is_empty(), "the cloud has landed");
+    for threads in [1, 2] {
+        let (flown, _, flying) = run(threads, true);
+        assert!(flying > 300, "{flying} of 600 disks fly at the start");
+        assert_eq!(plain.disks, flown.disks, "{threads} threads");
+        assert_eq!(plain.contacts, flown.contacts, "{threads} threads");
+    }
+}
