@@ -12,6 +12,14 @@ fn scene(extra: &[&str]) -> SimConfig {
     SimConfig::from_toml_str(text, "t", &o).unwrap()
 }
 
+/// A pool of `threads` threads, for the tests that compare thread counts.
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
 /// Rebound over approach speed of two disks meeting head-on without gravity.
 fn head_on(e: f64, safety: f64) -> f64 {
     let cfg = scene(&[
@@ -125,50 +133,46 @@ fn results_do_not_depend_on_the_thread_count() {
     let cloud = pour_cloud(&cfg, 3).unwrap();
     // `region`: whether runs of steps go by regions (on any machine) or fork per step.
     let run = |threads: usize, region: bool| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
-                b.region_threads = if region { usize::MAX } else { 1 };
-                b.step(4000);
-                // Onto the landed disks under it.
-                let top = b
-                    .disks()
-                    .iter()
-                    .filter(|d| d.x.abs() < 0.05)
-                    .map(|d| d.z + d.radius)
-                    .fold(0.0, f64::max);
-                let footing = Footing {
-                    x: 0.0,
-                    half_width: 0.05,
-                    bottom: top,
-                    height: 0.02,
-                };
-                b.add_footing(footing, 0.2);
-                b.set_footing_velocity(-0.2);
-                // Single steps (a fork of the pool each), then a region per list build.
-                for _ in 0..50 {
-                    b.step(1);
-                }
-                b.step(1450);
-                // Under a servo that reacts to every step's reading, stopped by it.
-                let l0 = b.footing().map_or(0.0, |f| f.load);
-                let mut seen = Vec::new();
-                let ran = b.step_servo(1500, &mut |r, t| {
-                    seen.push((r.load, r.contacts, r.geometry.bottom, t));
-                    (seen.len() < 1200).then_some(if r.load > l0 { 0.02 } else { -0.1 })
-                });
-                assert_eq!((ran, seen.len()), (1200, 1200), "the servo stopped it");
-                let cut = (b.layout.chunks(), b.layout.heads().len());
-                (
-                    b.snapshot(),
-                    (b.footing().map(|f| f.load), seen),
-                    b.builds,
-                    cut,
-                )
-            })
+        pool(threads).install(|| {
+            let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
+            b.region_threads = if region { usize::MAX } else { 1 };
+            b.step(4000);
+            // Onto the landed disks under it.
+            let top = b
+                .disks()
+                .iter()
+                .filter(|d| d.x.abs() < 0.05)
+                .map(|d| d.z + d.radius)
+                .fold(0.0, f64::max);
+            let footing = Footing {
+                x: 0.0,
+                half_width: 0.05,
+                bottom: top,
+                height: 0.02,
+            };
+            b.add_footing(footing, 0.2);
+            b.set_footing_velocity(-0.2);
+            // Single steps (a fork of the pool each), then a region per list build.
+            for _ in 0..50 {
+                b.step(1);
+            }
+            b.step(1450);
+            // Under a servo that reacts to every step's reading, stopped by it.
+            let l0 = b.footing().map_or(0.0, |f| f.load);
+            let mut seen = Vec::new();
+            let ran = b.step_servo(1500, &mut |r, t| {
+                seen.push((r.load, r.contacts, r.geometry.bottom, t));
+                (seen.len() < 1200).then_some(if r.load > l0 { 0.02 } else { -0.1 })
+            });
+            assert_eq!((ran, seen.len()), (1200, 1200), "the servo stopped it");
+            let cut = (b.layout.chunks(), b.layout.heads().len());
+            (
+                b.snapshot(),
+                (b.footing().map(|f| f.load), seen),
+                b.builds,
+                cut,
+            )
+        })
     };
     let (a, a_load, a_builds, a_cut) = run(1, true);
     assert_eq!(a_cut, (1, 0), "one thread, one chunk");
@@ -239,12 +243,6 @@ fn the_damped_step_limit_is_sharp() {
 fn stepping_solo_for_a_while_keeps_the_bits() {
     let cfg = scene(&["particles.count=600", "domain.width=0.6"]);
     let cloud = pour_cloud(&cfg, 4).unwrap();
-    let pool = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-    };
     let one = pool(1).install(|| {
         let mut b = DemBackend::new(&cfg, &cloud, 4).unwrap();
         b.step(4500);
@@ -322,19 +320,15 @@ fn a_pour_with_free_flight_keeps_the_bits() {
     let cfg = scene(&["particles.count=600", "domain.width=0.6"]);
     let cloud = pour_cloud(&cfg, 2).unwrap();
     let run = |threads: usize, free_flight: bool| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut b = DemBackend::new(&cfg, &cloud, 2).unwrap();
-                b.region_threads = usize::MAX;
-                b.free_flight = free_flight;
-                b.rebuild();
-                let flying = b.adjacency.free.iter().filter(|&&f| f).count();
-                b.step(3000);
-                (b.snapshot(), b.builds, flying)
-            })
+        pool(threads).install(|| {
+            let mut b = DemBackend::new(&cfg, &cloud, 2).unwrap();
+            b.region_threads = usize::MAX;
+            b.free_flight = free_flight;
+            b.rebuild();
+            let flying = b.adjacency.free.iter().filter(|&&f| f).count();
+            b.step(3000);
+            (b.snapshot(), b.builds, flying)
+        })
     };
     let (plain, builds, none) = run(1, false);
     assert_eq!(none, 0);
