@@ -153,6 +153,20 @@ pub(super) fn fly(ctx: &StepCtx, k: &mut Kin, b: &Body, fz_footing: &mut f64) {
     }
 }
 
+/// The z velocity `fly` adds to a free disk at every step from now on, when that is one
+/// number (else None): gravity alone, damped with the same sign every step. With the
+/// force f < 0 that holds once the on-step velocity v + dt f / (2 m) is below zero,
+/// since each step's increment lowers it (and rounding is monotone); with f = +0, always.
+#[inline]
+pub(super) fn fly_increment(ctx: &StepCtx, k: &Kin, b: &Body) -> Option<f64> {
+    let (dt, d) = (ctx.dt, ctx.d);
+    let f = b.start_sum(ctx.g)[1] + 0.0;
+    let settled =
+        (f < 0.0 && k.v[1] + 0.5 * dt * f * b.inv_m < 0.0) || (f == 0.0 && f.is_sign_positive());
+    // `damp` with the sign +1: f (1 - d 1), then `advance`'s dt fz / m.
+    settled.then_some(dt * (f * (1.0 - d * 1.0)) * b.inv_m)
+}
+
 /// Per pair, the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m.
 pub(super) fn pair_dashpots(pairs: &[Pair], body: &[Body], law: &Law) -> Vec<f64> {
     pairs

@@ -31,6 +31,7 @@
 
 mod build;
 mod checkpoint;
+mod flight;
 mod kernel;
 pub mod law;
 pub mod neighbours;

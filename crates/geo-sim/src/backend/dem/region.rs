@@ -18,7 +18,9 @@
 //! thread whether any disk flagged a list build. Under a load servo (Case 2,
 //! `Backend::step_servo`) each chunk also leaves its footing terms for the first thread,
 //! which sums them in slot order, calls the servo and passes its velocity on through a
-//! third barrier. The region ends after a step that flags a build or that the servo stops,
+//! third barrier. Each thread moves its chunk's falling free disks in blocks of steps
+//! (`flight`), flagging the build at the step the first of them is due for one. The region
+//! ends after a step that flags a build or that the servo stops,
 //! or after `n` steps; the caller rebuilds and opens the next one. The two shared buffers (pair
 //! forces and ghosts) sit behind one lock per chunk, which the barriers leave uncontended
 //! (a lock is taken and released inside a phase, never held across a barrier), so the
@@ -44,6 +46,7 @@ use std::time::{Duration, Instant};
 
 use geo_core::Footing;
 
+use super::flight::Flight;
 use super::sweep::{Chunk, Parts, Reads, finish_heads, sweep_chunk};
 use super::{DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
 use crate::backend::{FootingReading, ServoFn};
@@ -252,7 +255,11 @@ impl DemBackend {
             // The sleeps counted before the present window of `CONTENDED_WINDOW` steps.
             let mut slept_before = 0;
             let mut sweep_ns = 0u64;
+            let mut flight = Flight::default();
             loop {
+                if flight.ended(k) {
+                    flight.begin(&ctx, adj, &mut c, k, n - k);
+                }
                 {
                     let mut own = write(&forces[t]);
                     let next = ghosts.get(t + 1).map(read);
@@ -262,6 +269,7 @@ impl DemBackend {
                         layout,
                         adj,
                         next_ghost,
+                        skip: &flight.skip,
                     };
                     let t0 = Instant::now();
                     sweep_chunk::<true>(&r, &mut c, &mut own);
@@ -294,6 +302,9 @@ impl DemBackend {
                         .extend(c.on_footing.iter().copied().filter(|&f| f != 0.0));
                     mine.touching = c.touching.iter().filter(|&&b| b & FOOTING_BIT != 0).count();
                 }
+                if flight.flags_build_at(k) {
+                    dues[t].store(true, Ordering::Relaxed);
+                }
                 let due = barrier.wait(dues[t].swap(false, Ordering::Relaxed));
                 let mut stopped = false;
                 if let Some(servo) = &servo {
@@ -323,6 +334,7 @@ impl DemBackend {
                     }
                 }
                 if due || stopped || contended || k == n {
+                    flight.finish(&ctx, &mut c, k);
                     return Ran {
                         steps: k,
                         due,

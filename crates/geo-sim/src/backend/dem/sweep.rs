@@ -8,7 +8,8 @@
 //! i is advanced at once. One pass over memory, and no per-pair force buffer. A disk in
 //! free flight (no pair listed and no boundary within reach until the next list build:
 //! most of a pour's falling cloud) takes `kernel::fly`, the same update without its
-//! tests.
+//! tests; inside a region the falling ones are moved in blocks of steps instead
+//! (`flight`), and the sweep skips them.
 //!
 //! **Chunks.** Slots are sorted along the cell grid (rows of z), so a pair's j lies within
 //! about two rows of its i and a chunk's pairs reach at most into the next chunk. A disk
@@ -250,10 +251,10 @@ impl Layout {
 /// One chunk's share of the state: its slots `start..start + kin.len()` and its disks' own
 /// pairs from `pair0` (their forces are apart, in `Parts::pair_force`).
 pub(super) struct Chunk<'a> {
-    start: usize,
+    pub(super) start: usize,
     pair0: usize,
-    kin: &'a mut [Kin],
-    body: &'a [Body],
+    pub(super) kin: &'a mut [Kin],
+    pub(super) body: &'a [Body],
     walls: &'a mut [[WallState; 4]],
     pub(super) touching: &'a mut [u8],
     pub(super) on_footing: &'a mut [f64],
@@ -261,7 +262,7 @@ pub(super) struct Chunk<'a> {
     pairs: &'a mut [Pair],
     cn: &'a [f64],
     /// Some of its disks are in free flight (`Adjacency::free`): the sweep tests each.
-    fly: bool,
+    pub(super) fly: bool,
 }
 
 impl Chunk<'_> {
@@ -406,6 +407,7 @@ impl DemBackend {
                 layout,
                 adj,
                 next_ghost: &[],
+                skip: &[],
             };
             sweep_chunk::<false>(&r, &mut parts.chunks[0], parts.pair_force[0]);
             return;
@@ -426,6 +428,7 @@ impl DemBackend {
                     layout,
                     adj,
                     next_ghost,
+                    skip: &[],
                 };
                 sweep_chunk::<true>(&r, c, pf)
             });
@@ -501,7 +504,9 @@ fn sweep_disks<const CUT: bool, const FLY: bool>(
     for li in 0..c.kin.len() {
         let i = li + c.start;
         if FLY && r.adj.free[i] {
-            fly(r.ctx, &mut c.kin[li], &c.body[li], &mut c.on_footing[li]);
+            if r.skip.get(li) != Some(&true) {
+                fly(r.ctx, &mut c.kin[li], &c.body[li], &mut c.on_footing[li]);
+            }
             continue;
         }
         if CUT && r.layout.edge[i] {
@@ -525,6 +530,9 @@ pub(super) struct Reads<'a> {
     pub(super) layout: &'a Layout,
     pub(super) adj: &'a Adjacency,
     pub(super) next_ghost: &'a [Kin],
+    /// Per slot of the chunk: a free disk that `flight::Flight` moves in blocks of steps
+    /// (empty: none).
+    pub(super) skip: &'a [bool],
 }
 
 /// Disk `li`'s own pairs into the sums. `EDGE`: it or a partner may be a head, and a
@@ -536,6 +544,7 @@ fn disk_pairs<const EDGE: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForc
         layout,
         adj,
         next_ghost,
+        ..
     } = *r;
     let (law, dt) = (ctx.law, ctx.dt);
     let end = c.start + c.kin.len();
