@@ -12,11 +12,10 @@ lightest disks' mass, 3 / 0.9025 = 3.32 in these units at +-5 % diameters). Unda
 step's damped bound falls further with the mode's damping ratio.
 """
 
-import os
 import sys
 
 import numpy as np
-import pyarrow.parquet as pq
+import run_tables
 
 MU_FLOOR, MU_WALL = 0.577, 0.0  # Case 1: the particles' friction on the floor, smooth walls
 
@@ -26,12 +25,7 @@ def main():
         sys.exit(__doc__)
     run = sys.argv[1]
     kt = float(sys.argv[2]) if len(sys.argv) > 2 else 0.25
-    for table in ("particles", "contacts"):
-        if not os.path.isfile(f"{run}/{table}.parquet"):
-            sys.exit(f"{run}: no {table}.parquet (a `mesogeo run` folder whose "
-                     f"output.tables include particles and contacts)")
-    p = pq.read_table(f"{run}/particles.parquet").to_pydict()
-    c = pq.read_table(f"{run}/contacts.parquet").to_pydict()
+    p, c = run_tables.read(run, "particles", "contacts")
     slot = {d: k for k, d in enumerate(p["id"])}
     m = np.array(p["mass"])
     n = len(m)

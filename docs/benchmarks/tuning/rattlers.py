@@ -10,20 +10,14 @@ floor (z = 0).
 """
 
 import math
-import os
 import statistics
 import sys
 
-import pyarrow.parquet as pq
+import run_tables
 
 
 def describe(run):
-    for table in ("particles", "contacts"):
-        if not os.path.isfile(f"{run}/{table}.parquet"):
-            sys.exit(f"{run}: no {table}.parquet (a `mesogeo run` folder whose "
-                     f"output.tables include particles and contacts)")
-    p = pq.read_table(f"{run}/particles.parquet").to_pydict()
-    c = pq.read_table(f"{run}/contacts.parquet").to_pydict()
+    p, c = run_tables.read(run, "particles", "contacts")
     n = len(p["id"])
     slot = {d: k for k, d in enumerate(p["id"])}
     loaded = [0] * n
