@@ -39,7 +39,7 @@ pub(super) struct Flight {
 }
 
 impl Flight {
-    /// True when the block ends before step `k` (a new one is due).
+    /// True when the block is over by region step `k`: the next starts there.
     pub(super) fn ended(&self, k: u64) -> bool {
         k >= self.to
     }
@@ -72,19 +72,17 @@ impl Flight {
         }
         self.skip.clear();
         self.skip.resize(c.kin.len(), false);
-        {
-            for li in 0..c.kin.len() {
-                if !adj.free[c.start + li] {
-                    continue;
-                }
-                let (kin, body) = (&c.kin[li], &c.body[li]);
-                if let Some(inc) = fly_increment(ctx, kin, body) {
-                    self.skip[li] = true;
-                    self.slots.push(li);
-                    self.start.push([kin.x[0], kin.x[1], kin.v[0], kin.v[1]]);
-                    self.inc.push(inc);
-                    self.built.push(body.x_at_build);
-                }
+        for li in 0..c.kin.len() {
+            if !adj.free[c.start + li] {
+                continue;
+            }
+            let (kin, body) = (&c.kin[li], &c.body[li]);
+            if let Some(inc) = fly_increment(ctx, kin, body) {
+                self.skip[li] = true;
+                self.slots.push(li);
+                self.start.push([kin.x[0], kin.x[1], kin.v[0], kin.v[1]]);
+                self.inc.push(inc);
+                self.built.push(body.x_at_build);
             }
         }
         let (steps, flags) = self.run(ctx, c, BLOCK.min(left), true);
