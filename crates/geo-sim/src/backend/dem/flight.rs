@@ -12,7 +12,7 @@
 //! block (another disk's build, the servo, the cores taken) moves them again from the
 //! block's start by the steps it ran.
 
-use super::kernel::fly_increment;
+use super::kernel::{fly_increment, past_half_skin};
 use super::sweep::Chunk;
 use super::{Adjacency, StepCtx};
 
@@ -63,14 +63,13 @@ impl Flight {
         self.start.clear();
         self.inc.clear();
         self.built.clear();
+        self.skip.clear();
         self.from = k;
         if !c.fly {
             // No free disk in the chunk until the next list build: no blocks.
-            self.skip.clear();
             (self.to, self.flags_build) = (u64::MAX, false);
             return;
         }
-        self.skip.clear();
         self.skip.resize(c.kin.len(), false);
         for li in 0..c.kin.len() {
             if !adj.free[c.start + li] {
@@ -116,7 +115,7 @@ impl Flight {
                 d[3] += inc;
                 d[0] += dt * d[2];
                 d[1] += dt * d[3];
-                due |= (d[0] - b[0]).powi(2) + (d[1] - b[1]).powi(2) > ctx.half_skin2;
+                due |= past_half_skin(ctx, [d[0], d[1]], *b);
             }
             done += 1;
             if stop && due {

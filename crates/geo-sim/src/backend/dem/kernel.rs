@@ -125,10 +125,23 @@ fn damp(d: f64, dt: f64, f: f64, v: f64, inv: f64) -> f64 {
 /// Flags the next list build when the disk has moved farther than skin / 2 since the last.
 #[inline(always)]
 fn flag_build(ctx: &StepCtx, k: &Kin, b: &Body) {
-    let x0 = b.x_at_build;
-    if (k.x[0] - x0[0]).powi(2) + (k.x[1] - x0[1]).powi(2) > ctx.half_skin2 {
+    if past_half_skin(ctx, k.x, b.x_at_build) {
         ctx.due.store(true, Ordering::Relaxed);
     }
+}
+
+/// True when a centre at `x` lies farther than skin / 2 from `x0`, its place at the list
+/// build (m): the test of every update, `flight`'s blocks included.
+#[inline(always)]
+pub(super) fn past_half_skin(ctx: &StepCtx, x: [f64; 2], x0: [f64; 2]) -> bool {
+    (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) > ctx.half_skin2
+}
+
+/// A free disk's z force before damping, N/m: gravity, plus the +0 of the boundaries that
+/// `advance` adds.
+#[inline(always)]
+fn free_force(ctx: &StepCtx, b: &Body) -> f64 {
+    b.start_sum(ctx.g)[1] + 0.0
 }
 
 /// `advance` for a disk in free flight (`Adjacency::free`: no pair listed, no boundary
@@ -142,7 +155,7 @@ pub(super) fn fly(ctx: &StepCtx, k: &mut Kin, b: &Body, fz_footing: &mut f64) {
     let dt = ctx.dt;
     *fz_footing = 0.0;
     // damp(+0, v) = +0 (1 -+ d) = +0, and dt * +0 * inv = +0.
-    let fz = damp(ctx.d, dt, b.start_sum(ctx.g)[1] + 0.0, k.v[1], b.inv_m);
+    let fz = damp(ctx.d, dt, free_force(ctx, b), k.v[1], b.inv_m);
     k.v[0] += 0.0;
     k.v[1] += dt * fz * b.inv_m;
     k.x[0] += dt * k.v[0];
@@ -159,12 +172,12 @@ pub(super) fn fly(ctx: &StepCtx, k: &mut Kin, b: &Body, fz_footing: &mut f64) {
 /// since each step's increment lowers it (and rounding is monotone); with f = +0, always.
 #[inline]
 pub(super) fn fly_increment(ctx: &StepCtx, k: &Kin, b: &Body) -> Option<f64> {
-    let (dt, d) = (ctx.dt, ctx.d);
-    let f = b.start_sum(ctx.g)[1] + 0.0;
+    let dt = ctx.dt;
+    let f = free_force(ctx, b);
     let settled =
         (f < 0.0 && k.v[1] + 0.5 * dt * f * b.inv_m < 0.0) || (f == 0.0 && f.is_sign_positive());
-    // `damp` with the sign +1: f (1 - d 1), then `advance`'s dt fz / m.
-    settled.then_some(dt * (f * (1.0 - d * 1.0)) * b.inv_m)
+    // `fly`'s increment at the present velocity: the same at every later one.
+    settled.then(|| dt * damp(ctx.d, dt, f, k.v[1], b.inv_m) * b.inv_m)
 }
 
 /// Per pair, the normal dashpot 2 zeta sqrt(m_eff k_n), N s/m.
