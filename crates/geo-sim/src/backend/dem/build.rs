@@ -2,7 +2,7 @@
 //! constants, the slots' sort along the cell grid, the stiffness scale.
 
 use geo_core::Domain;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use super::*;
 
@@ -76,6 +76,9 @@ impl DemBackend {
             walls: vec![[WallState::default(); 4]; kin.len()],
             touching: vec![0; kin.len()],
             rebuild_due: AtomicBool::new(false),
+            build_limit: 0.0,
+            build_pending: false,
+            build_now: false,
             builds: 0,
             id: (0..kin.len() as u32).collect(),
             kin,
@@ -147,10 +150,22 @@ impl DemBackend {
         self.law.kt = law.kt * scale;
         self.dt = dt / scale.sqrt();
         self.pair_cn = pair_dashpots(&self.pairs, &self.body, &self.law);
+        self.set_build_limit();
+    }
+
+    /// `BUILD_AT` skins less twice the fastest disk's step (|v_x| + |v_z| bounds |v|), at
+    /// least 0 (then every move flags a build).
+    fn set_build_limit(&mut self) {
+        let fastest = self
+            .kin
+            .iter()
+            .map(|k| k.v[0].abs() + k.v[1].abs())
+            .fold(0.0, f64::max);
+        self.build_limit = (BUILD_AT * self.skin - 2.0 * self.dt * fastest).max(0.0);
     }
 
     pub(super) fn maybe_rebuild(&mut self) {
-        if self.rebuild_due.swap(false, Ordering::Relaxed) {
+        if std::mem::take(&mut self.build_now) {
             self.rebuild();
         }
     }
@@ -177,6 +192,7 @@ impl DemBackend {
         self.pair_force.clear();
         self.pair_force
             .resize(self.pairs.len(), PairForce::default());
+        self.set_build_limit();
     }
 
     /// Puts the slots in the order of the cells of side 2 r_max + skin (rows of z, then x),

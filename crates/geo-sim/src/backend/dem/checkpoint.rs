@@ -41,6 +41,7 @@ impl DemBackend {
     pub fn checkpoint(&mut self) -> Checkpoint {
         self.rebuild();
         self.rebuild_due.store(false, Ordering::Relaxed);
+        (self.build_pending, self.build_now) = (false, false);
         let disks = self.disks_in_slots();
         Checkpoint {
             backend: self.name().into(),

@@ -12,7 +12,7 @@
 //! block (another disk's build, the servo, the cores taken) moves them again from the
 //! block's start by the steps it ran.
 
-use super::kernel::{fly_increment, past_half_skin};
+use super::kernel::{fly_increment, past_build_limit};
 use super::sweep::Chunk;
 use super::{Adjacency, StepCtx};
 
@@ -115,7 +115,7 @@ impl Flight {
                 d[3] += inc;
                 d[0] += dt * d[2];
                 d[1] += dt * d[3];
-                due |= past_half_skin(ctx, [d[0], d[1]], *b);
+                due |= past_build_limit(ctx, [d[0], d[1]], *b);
             }
             done += 1;
             if stop && due {

@@ -27,8 +27,9 @@ pub(super) struct StepCtx<'a> {
     pub(super) g: f64,
     pub(super) d: f64,
     pub(super) rotations: bool,
-    /// (skin / 2)^2, m^2: a disk that moved farther since the list build flags `due`.
-    pub(super) half_skin2: f64,
+    /// The square of the list's build limit (`DemBackend::build_limit`), m^2: a disk that
+    /// has moved farther since the list build flags `due`.
+    pub(super) build_limit2: f64,
     pub(super) due: &'a AtomicBool,
 }
 
@@ -122,19 +123,19 @@ fn damp(d: f64, dt: f64, f: f64, v: f64, inv: f64) -> f64 {
     f * (1.0 - d * 1f64.copysign(f * (v + 0.5 * dt * f * inv)))
 }
 
-/// Flags the next list build when the disk has moved farther than skin / 2 since the last.
+/// Flags a list build (`BUILD_AT`) when the disk is past `past_build_limit`.
 #[inline(always)]
 fn flag_build(ctx: &StepCtx, k: &Kin, b: &Body) {
-    if past_half_skin(ctx, k.x, b.x_at_build) {
+    if past_build_limit(ctx, k.x, b.x_at_build) {
         ctx.due.store(true, Ordering::Relaxed);
     }
 }
 
-/// True when a centre at `x` lies farther than skin / 2 from `x0`, its place at the list
-/// build (m): the test of every update, `flight`'s blocks included.
+/// True when a centre at `x` lies farther from `x0`, its place at the list build (m), than
+/// the list's build limit: the test of every update, `flight`'s blocks included.
 #[inline(always)]
-pub(super) fn past_half_skin(ctx: &StepCtx, x: [f64; 2], x0: [f64; 2]) -> bool {
-    (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) > ctx.half_skin2
+pub(super) fn past_build_limit(ctx: &StepCtx, x: [f64; 2], x0: [f64; 2]) -> bool {
+    (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2) > ctx.build_limit2
 }
 
 /// A free disk's z force before damping, N/m: gravity, plus the +0 of the boundaries that

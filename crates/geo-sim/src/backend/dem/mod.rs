@@ -25,9 +25,12 @@
 //! evaluates each disk's pairs, adds their forces as it goes and advances each disk once
 //! its sum is complete; on several threads the disks are cut into one contiguous chunk per
 //! thread and the few disks on a cut finish after the chunks; the steps between two list
-//! builds run in one parallel region of one thread per chunk (`region`). Every disk's sum
-//! adds the same terms in the same order whatever the number of chunks: the result is
-//! bit-identical for any number of threads (tested).
+//! builds run in one parallel region of one thread per chunk, whose threads wait only for
+//! what they read of their neighbours (`pipeline`; under a servo, which reads the whole
+//! footing after every step, with barriers: `region`). Every disk's sum adds the same
+//! terms in the same order whatever the number of chunks: the result is bit-identical for
+//! any number of threads (tested). A list build comes one step after the step in which a
+//! disk first moved past the list's build limit (`BUILD_AT`), on every path alike.
 
 mod build;
 mod checkpoint;
@@ -93,8 +96,16 @@ pub struct DemBackend {
     /// boundary reads one byte, not the four states).
     walls: Vec<[WallState; 4]>,
     touching: Vec<u8>,
-    /// Set by the update when a disk has moved more than skin / 2 since the list build.
+    /// Set by the update when a disk has moved past `build_limit` since the list build
+    /// (cleared after each step).
     rebuild_due: AtomicBool,
+    /// The distance from its place at the list build past which a disk flags a build, m
+    /// (`BUILD_AT`): set at each build and stiffness change, from the fastest disk then.
+    build_limit: f64,
+    /// The last step flagged a build: it comes after the next step (`BUILD_AT`).
+    build_pending: bool,
+    /// The step after a flag has run: the list is rebuilt before the next.
+    build_now: bool,
     /// Verlet list builds so far (LAMMPS's "Neighbor list builds").
     builds: u64,
     law: Law,
@@ -138,15 +149,28 @@ macro_rules! step_ctx {
             g: $b.gravity,
             d: $b.local_damping,
             rotations: $b.rotations,
-            half_skin2: (0.5 * $b.skin).powi(2),
+            build_limit2: $b.build_limit.powi(2),
             due: &$b.rebuild_due,
         }
     };
 }
 
 // After the macro, which they use.
+mod pipeline;
 mod region;
 mod sweep;
+
+/// A disk that has moved farther than this many skins since the list build, less twice the
+/// step's reach of the fastest disk at the build, flags a build (`DemBackend::build_limit`),
+/// which comes one step later, after the step that follows the flag. That step lets the
+/// threads of a region start a step before they know every disk's flag from the step
+/// before (`pipeline`). The list stays valid while no centre has moved more than half a
+/// skin when forces are evaluated: a disk that has not flagged is within half a skin after
+/// the next step unless it then moves more than twice the fastest reach at the build plus
+/// 0.05 skins (50 um at the default skin of 0.1 D with D = 1 cm, 5 times what a grain
+/// falling 1 m moves in a step of the Case 1 pour: 9.7 um at 4.4 m/s and 2.2 us).
+/// LAMMPS's `neigh_modify delay` takes the same kind of lag.
+pub(super) const BUILD_AT: f64 = 0.45;
 
 /// Steps left in a `step` call from which several chunks run in one region (`region`)
 /// rather than a fork of the pool per step (its threads' spawn is worth a few steps).
@@ -160,8 +184,14 @@ impl DemBackend {
         self.maybe_rebuild();
         self.on_footing.resize(self.kin.len(), 0.0);
         let chunks = self.chunks_now();
-        if left >= REGION_MIN_STEPS && chunks > 1 && chunks <= self.region_threads {
-            let ran = self.region(left, servo);
+        // (A build pending after the next step: that one step alone, then the build.)
+        let region = chunks > 1 && chunks <= self.region_threads && !self.build_pending;
+        if left >= REGION_MIN_STEPS && region {
+            // A servo reads the whole footing after every step: the barriers' region.
+            let ran = match servo {
+                Some(servo) if self.footing.is_some() => self.region(left, Some(servo)),
+                _ => self.pipelined(left),
+            };
             if ran.contended {
                 self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
             } else {
@@ -169,8 +199,10 @@ impl DemBackend {
                 // its chunks.)
                 self.balance.learn(&self.layout, &ran.sweep_ns, ran.steps);
             }
-            if ran.due {
-                self.rebuild_due.store(true, Ordering::Relaxed);
+            match ran.flagged {
+                Some(f) if f < ran.steps => self.build_now = true,
+                Some(_) => self.build_pending = true,
+                None => {}
             }
             if let (Some(f), Some((geometry, vz))) = (self.footing.as_mut(), ran.footing) {
                 // The region's threads advanced their copies as a single step does.
@@ -188,6 +220,7 @@ impl DemBackend {
         }
         self.read_footing();
         self.count_step();
+        self.after_step_flags();
         let Some(servo) = servo else {
             return (1, false);
         };
@@ -229,6 +262,17 @@ impl DemBackend {
                 .iter()
                 .filter(|&&t| t & FOOTING_BIT != 0)
                 .count();
+        }
+    }
+
+    /// After one step of the one-step path: a flag raised in it makes the build pending,
+    /// and the step after a flag makes it due (`BUILD_AT`).
+    fn after_step_flags(&mut self) {
+        let flagged = self.rebuild_due.swap(false, Ordering::Relaxed);
+        if std::mem::take(&mut self.build_pending) {
+            self.build_now = true;
+        } else if flagged {
+            self.build_pending = true;
         }
     }
 

@@ -1,5 +1,7 @@
 //! Many steps in one parallel region: one thread per chunk for all the steps between two
 //! list builds, with two barriers per step, instead of a fork and join of the pool per step.
+//! Regions under a servo run here; the others run without barriers (`pipeline`), with
+//! this module's waits (`Park`), thread spawn and contention rule.
 //!
 //! **Why.** A fork and join of the pool per step (waking the idle worker, stealing its
 //! chunk, the caller's wait) costs a good part of a step of ~100 us, and on a virtual
@@ -20,11 +22,12 @@
 //! which sums them in slot order, calls the servo and passes its velocity on through a
 //! third barrier. Each thread moves its chunk's falling free disks in blocks of steps
 //! (`flight`), flagging the build at the step the first of them is due for one. The region
-//! ends after a step that flags a build or that the servo stops,
-//! or after `n` steps; the caller rebuilds and opens the next one. The two shared buffers (pair
-//! forces and ghosts) sit behind one lock per chunk, which the barriers leave uncontended
-//! (a lock is taken and released inside a phase, never held across a barrier), so the
-//! sharing is checked by the compiler and costs four uncontended lock pairs per step.
+//! ends one step after a step that flags a build (`BUILD_AT`), after a step that the servo
+//! stops, or after `n` steps; the caller rebuilds when the build is due and opens the next
+//! one. The two shared buffers (pair forces and ghosts) sit behind one lock per chunk,
+//! which the barriers leave uncontended (a lock is taken and released inside a phase,
+//! never held across a barrier), so the sharing is checked by the compiler and costs four
+//! uncontended lock pairs per step.
 //!
 //! **Same bits** as the one-step path: each disk's sum and update are the same code on the
 //! same values in the same order, and the footing's position advances by the same
@@ -47,7 +50,7 @@ use std::time::{Duration, Instant};
 use geo_core::Footing;
 
 use super::flight::Flight;
-use super::sweep::{Chunk, Parts, Reads, finish_heads, sweep_chunk};
+use super::sweep::{Chunk, OwnForces, Parts, Reads, finish_heads, sweep_chunk};
 use super::{DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
 use crate::backend::{FootingReading, ServoFn};
 
@@ -66,18 +69,86 @@ const SPIN_FOR: Duration = Duration::from_millis(2);
 /// give a thread up: a count over the whole region ended five regions of one quiet pour.
 /// The results are the same bits on any number of threads, so the switch changes nothing
 /// else.
-const CONTENDED_SLEEPS: usize = 8;
+pub(super) const CONTENDED_SLEEPS: usize = 8;
 
 /// Steps over which `CONTENDED_SLEEPS` are counted.
-const CONTENDED_WINDOW: u64 = 64;
+pub(super) const CONTENDED_WINDOW: u64 = 64;
 
 /// How long a backend whose region found the cores held steps on one thread before it
 /// tries two again.
 pub(super) const SOLO_FOR: Duration = Duration::from_secs(1);
 
-/// A reusable barrier for a region's threads that spins, then sleeps on a condition
-/// variable, and combines one flag per wait (the OR over the threads, the same answer to
-/// each).
+/// How a region's threads wait for each other: spin, yielding the core every few
+/// microseconds, for `SPIN_FOR`, then sleep on a condition variable until a thread that
+/// changed what they wait for calls `notify`. A panic in one thread (`PoisonOnPanic`)
+/// releases the others.
+#[derive(Default)]
+pub(super) struct Park {
+    /// Set when a thread of the region panicked: the others stop waiting for it.
+    poisoned: AtomicBool,
+    /// Threads asleep on `wake`; `notify` takes `lock` only when some are.
+    sleepers: AtomicUsize,
+    /// Waits that went to sleep so far: each waited `SPIN_FOR` for a thread that a step
+    /// keeps busy for about 0.1 ms, so some other process holds the cores.
+    pub(super) slept: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+impl Park {
+    /// Returns once `ready()` holds. What it reads must be stored with `SeqCst` before the
+    /// storing thread calls `notify`: either a sleeper sees it before it sleeps, or
+    /// `notify` sees the sleeper counted and wakes it under the lock.
+    pub(super) fn wait(&self, ready: impl Fn() -> bool) {
+        let start = Instant::now();
+        let mut spins = 0u32;
+        while !ready() {
+            self.check_poison();
+            spins += 1;
+            std::hint::spin_loop();
+            if spins.is_multiple_of(64) {
+                if start.elapsed() > SPIN_FOR {
+                    self.sleep_until(&ready);
+                    return;
+                }
+                std::thread::yield_now();
+            }
+        }
+    }
+
+    fn sleep_until(&self, ready: &impl Fn() -> bool) {
+        self.slept.fetch_add(1, Ordering::Relaxed);
+        let mut l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        while !ready() {
+            self.check_poison();
+            // Timed: a poisoning thread does not notify.
+            l = self
+                .wake
+                .wait_timeout(l, Duration::from_millis(1))
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
+    }
+
+    /// Wakes the sleepers after a `SeqCst` store of what they wait for.
+    pub(super) fn notify(&self) {
+        if self.sleepers.load(Ordering::SeqCst) > 0 {
+            let _l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+            self.wake.notify_all();
+        }
+    }
+
+    fn check_poison(&self) {
+        if self.poisoned.load(Ordering::Relaxed) {
+            panic!("a thread of the DEM's parallel region panicked");
+        }
+    }
+}
+
+/// A reusable barrier for a region's threads that combines one flag per wait (the OR over
+/// the threads, the same answer to each).
 struct SpinBarrier {
     threads: usize,
     arrived: AtomicUsize,
@@ -85,15 +156,7 @@ struct SpinBarrier {
     /// The flag of wait g in `flags[g % 2]`: the other slot is cleared for the next wait
     /// only by its last arrival, once every thread has read this one.
     flags: [AtomicBool; 2],
-    /// Set when a thread of the region panicked: the others stop waiting for it.
-    poisoned: AtomicBool,
-    /// Threads asleep on `wake`; the last arrival takes `lock` to notify only when some are.
-    sleepers: AtomicUsize,
-    /// Waits that went to sleep so far: each waited `SPIN_FOR` for a thread that a step
-    /// keeps busy for about 0.1 ms, so some other process holds the cores.
-    slept: AtomicUsize,
-    lock: Mutex<()>,
-    wake: Condvar,
+    park: Park,
 }
 
 impl SpinBarrier {
@@ -103,11 +166,7 @@ impl SpinBarrier {
             arrived: AtomicUsize::new(0),
             generation: AtomicUsize::new(0),
             flags: [AtomicBool::new(false), AtomicBool::new(false)],
-            poisoned: AtomicBool::new(false),
-            sleepers: AtomicUsize::new(0),
-            slept: AtomicUsize::new(0),
-            lock: Mutex::new(()),
-            wake: Condvar::new(),
+            park: Park::default(),
         }
     }
 
@@ -121,58 +180,18 @@ impl SpinBarrier {
         if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
             self.arrived.store(0, Ordering::Relaxed);
             self.flags[(g + 1) % 2].store(false, Ordering::Relaxed);
-            // SeqCst with the sleepers' count: either a sleeper sees the new generation
-            // before it sleeps, or this sees it counted and wakes it under the lock.
             self.generation.store(g + 1, Ordering::SeqCst);
-            if self.sleepers.load(Ordering::SeqCst) > 0 {
-                let _l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
-                self.wake.notify_all();
-            }
+            self.park.notify();
         } else {
-            let start = Instant::now();
-            let mut spins = 0u32;
-            while self.generation.load(Ordering::Acquire) == g {
-                self.check_poison();
-                spins += 1;
-                std::hint::spin_loop();
-                if spins.is_multiple_of(64) {
-                    if start.elapsed() > SPIN_FOR {
-                        self.sleep_past(g);
-                        break;
-                    }
-                    std::thread::yield_now();
-                }
-            }
+            self.park
+                .wait(|| self.generation.load(Ordering::SeqCst) != g);
         }
         self.flags[g % 2].load(Ordering::Relaxed)
     }
-
-    /// Sleeps until the generation moves past `g`.
-    fn sleep_past(&self, g: usize) {
-        self.slept.fetch_add(1, Ordering::Relaxed);
-        let mut l = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
-        self.sleepers.fetch_add(1, Ordering::SeqCst);
-        while self.generation.load(Ordering::SeqCst) == g {
-            self.check_poison();
-            // Timed: a poisoning thread does not notify.
-            l = self
-                .wake
-                .wait_timeout(l, Duration::from_millis(1))
-                .unwrap_or_else(PoisonError::into_inner)
-                .0;
-        }
-        self.sleepers.fetch_sub(1, Ordering::SeqCst);
-    }
-
-    fn check_poison(&self) {
-        if self.poisoned.load(Ordering::Relaxed) {
-            panic!("a thread of the DEM's parallel region panicked");
-        }
-    }
 }
 
-/// Poisons the barrier when its thread unwinds, so that the others do not wait forever.
-struct PoisonOnPanic<'a>(&'a SpinBarrier);
+/// Poisons the park when its thread unwinds, so that the others do not wait forever.
+pub(super) struct PoisonOnPanic<'a>(pub(super) &'a Park);
 
 impl Drop for PoisonOnPanic<'_> {
     fn drop(&mut self) {
@@ -182,13 +201,49 @@ impl Drop for PoisonOnPanic<'_> {
     }
 }
 
+/// Runs `run(t, item)` for each of `items` on a thread of its own (the first on this
+/// one) and returns the first thread's answer with every thread's sweep times in order.
+pub(super) fn on_threads<T: Send>(
+    park: &Park,
+    items: Vec<T>,
+    run: &(impl Fn(usize, T) -> Ran + Sync),
+) -> Ran {
+    std::thread::scope(|s| {
+        // A spawn that fails (panics) must not leave the threads spawned before it
+        // waiting for this one.
+        let _poison = PoisonOnPanic(park);
+        let mut items = items.into_iter();
+        let first = items.next();
+        let others: Vec<_> = items
+            .enumerate()
+            .map(|(t, c)| s.spawn(move || run(t + 1, c)))
+            .collect();
+        let mut mine = first.map(|c| run(0, c)).unwrap_or(Ran {
+            steps: 0,
+            flagged: None,
+            stopped: false,
+            contended: false,
+            footing: None,
+            sweep_ns: Vec::new(),
+        });
+        // The other chunks' sweep times after this thread's, in chunk order.
+        for h in others {
+            match h.join() {
+                Ok(r) => mine.sweep_ns.extend(r.sweep_ns),
+                Err(e) => std::panic::resume_unwind(e),
+            }
+        }
+        mine
+    })
+}
+
 // A poisoned lock means a panic in another thread of the region, which the scope
 // re-raises; the data are not read after it.
-fn read<'a, T>(l: &'a RwLock<T>) -> RwLockReadGuard<'a, T> {
+pub(super) fn read<'a, T>(l: &'a RwLock<T>) -> RwLockReadGuard<'a, T> {
     l.read().unwrap_or_else(PoisonError::into_inner)
 }
 
-fn write<'a, T>(l: &'a RwLock<T>) -> RwLockWriteGuard<'a, T> {
+pub(super) fn write<'a, T>(l: &'a RwLock<T>) -> RwLockWriteGuard<'a, T> {
     l.write().unwrap_or_else(PoisonError::into_inner)
 }
 
@@ -202,7 +257,9 @@ fn lock<T>(l: &Mutex<T>) -> MutexGuard<'_, T> {
 /// step left it.
 pub(super) struct Ran {
     pub(super) steps: u64,
-    pub(super) due: bool,
+    /// The first of its steps (counted from 1) that flagged a list build, if any: the
+    /// region ends one step after it (`BUILD_AT`).
+    pub(super) flagged: Option<u64>,
     pub(super) stopped: bool,
     pub(super) contended: bool,
     pub(super) footing: Option<(Footing, f64)>,
@@ -220,9 +277,9 @@ struct OnFooting {
 
 impl DemBackend {
     /// Runs 1 to `n` steps in one region of one thread per chunk (the layout must have two
-    /// or more), ending after the first step that flags a list build or after which
-    /// `servo` (called on this thread after every step, as `Backend::step_servo` does)
-    /// returns None.
+    /// or more), ending one step after the first step that flags a list build or after the
+    /// step after which `servo` (called on this thread after every step, as
+    /// `Backend::step_servo` does) returns None.
     pub(super) fn region(&mut self, n: u64, servo: Option<&mut ServoFn>) -> Ran {
         let time0 = self.time;
         let (parts, layout, adj, ctx) = self.parts();
@@ -244,7 +301,7 @@ impl DemBackend {
         // third barriers.
         let next_vz = AtomicU64::new(0);
         let run = |t: usize, mut c: Chunk| -> Ran {
-            let _poison = PoisonOnPanic(&barrier);
+            let _poison = PoisonOnPanic(&barrier.park);
             // Each thread's own build flag and its own copy of the footing.
             let mut ctx = StepCtx {
                 due: &dues[t],
@@ -256,6 +313,7 @@ impl DemBackend {
             let mut slept_before = 0;
             let mut sweep_ns = 0u64;
             let mut flight = Flight::default();
+            let mut flagged = None;
             loop {
                 if flight.ended(k) {
                     flight.begin(&ctx, adj, &mut c, k, n - k);
@@ -272,13 +330,14 @@ impl DemBackend {
                         skip: &flight.skip,
                     };
                     let t0 = Instant::now();
-                    sweep_chunk::<true>(&r, &mut c, &mut own);
+                    let all = 0..c.kin.len();
+                    sweep_chunk::<true>(&r, &mut c, &mut own, 0, all);
                     sweep_ns += t0.elapsed().as_nanos() as u64;
                 }
                 // The first thread alone decides, and the barrier tells every thread.
                 let mut bail = false;
                 if t == 0 {
-                    let slept = barrier.slept.load(Ordering::Relaxed);
+                    let slept = barrier.park.slept.load(Ordering::Relaxed);
                     bail = slept - slept_before >= CONTENDED_SLEEPS;
                     if (k + 1).is_multiple_of(CONTENDED_WINDOW) {
                         slept_before = slept;
@@ -288,7 +347,8 @@ impl DemBackend {
                 if t > 0 {
                     let (before, own) = (read(&forces[t - 1]), read(&forces[t]));
                     let mut g = write(&ghosts[t]);
-                    finish_heads(&ctx, adj, heads, &mut c, (&before, &own), &mut g);
+                    let pf = (&before[..], OwnForces::whole(&own));
+                    finish_heads(&ctx, adj, heads, &mut c, pf, &mut g);
                 }
                 k += 1;
                 time += ctx.dt;
@@ -305,7 +365,9 @@ impl DemBackend {
                 if flight.flags_build_at(k) {
                     dues[t].store(true, Ordering::Relaxed);
                 }
-                let due = barrier.wait(dues[t].swap(false, Ordering::Relaxed));
+                if barrier.wait(dues[t].swap(false, Ordering::Relaxed)) && flagged.is_none() {
+                    flagged = Some(k);
+                }
                 let mut stopped = false;
                 if let Some(servo) = &servo {
                     if t == 0 {
@@ -333,11 +395,12 @@ impl DemBackend {
                         *vz = f64::from_bits(next_vz.load(Ordering::Relaxed));
                     }
                 }
-                if due || stopped || contended || k == n {
+                let built = flagged.is_some_and(|f| k > f);
+                if built || stopped || contended || k == n {
                     flight.finish(&ctx, &mut c, k);
                     return Ran {
                         steps: k,
-                        due,
+                        flagged,
                         stopped,
                         contended,
                         footing: ctx.footing.map(|(f, _, vz)| (f, vz)),
@@ -346,34 +409,7 @@ impl DemBackend {
                 }
             }
         };
-        let run = &run;
-        std::thread::scope(|s| {
-            // A spawn that fails (panics) must not leave the threads spawned before it
-            // waiting for this one.
-            let _poison = PoisonOnPanic(&barrier);
-            let mut chunks = chunks.into_iter();
-            let first = chunks.next();
-            let others: Vec<_> = chunks
-                .enumerate()
-                .map(|(t, c)| s.spawn(move || run(t + 1, c)))
-                .collect();
-            let mut mine = first.map(|c| run(0, c)).unwrap_or(Ran {
-                steps: 0,
-                due: false,
-                stopped: false,
-                contended: false,
-                footing: None,
-                sweep_ns: Vec::new(),
-            });
-            // The other chunks' sweep times after this thread's, in chunk order.
-            for h in others {
-                match h.join() {
-                    Ok(r) => mine.sweep_ns.extend(r.sweep_ns),
-                    Err(e) => std::panic::resume_unwind(e),
-                }
-            }
-            mine
-        })
+        on_threads(&barrier.park, chunks, &run)
     }
 }
 
@@ -423,7 +459,7 @@ mod tests {
             });
             barrier.wait(false);
         });
-        assert_eq!(barrier.slept.load(Ordering::Relaxed), 1);
+        assert_eq!(barrier.park.slept.load(Ordering::Relaxed), 1);
     }
 
     /// A thread that panics inside the region does not leave the others waiting.
@@ -433,10 +469,10 @@ mod tests {
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             std::thread::scope(|s| {
                 s.spawn(|| {
-                    let _p = PoisonOnPanic(&barrier);
+                    let _p = PoisonOnPanic(&barrier.park);
                     panic!("boom");
                 });
-                let _p = PoisonOnPanic(&barrier);
+                let _p = PoisonOnPanic(&barrier.park);
                 barrier.wait(false);
             })
         }));

@@ -49,6 +49,12 @@ pub(super) struct Layout {
     edge: Vec<bool>,
     /// The heads' slots, ascending.
     heads: Vec<usize>,
+    /// Per chunk, its first *tail* (a disk with a pair into the next chunk) as a slot and
+    /// as a pair index, both counted from the chunk's start (its end when it has none):
+    /// the part of its sweep that reads the next chunk's ghosts and writes the pair forces
+    /// that chunk's heads read starts there (`region`).
+    tail_slot: Vec<usize>,
+    tail_pair: Vec<usize>,
     /// Per chunk, its estimated work (`work_before`, uncorrected), and the height (m) of
     /// the first disk of each chunk after the first: what `Balance` learns from.
     work: Vec<f64>,
@@ -174,6 +180,8 @@ impl Layout {
             head: vec![false; n],
             edge: vec![false; n],
             heads: Vec::new(),
+            tail_slot: vec![n],
+            tail_pair: vec![pairs.len()],
             work: Vec::new(),
             cut_z: Vec::new(),
         }
@@ -206,12 +214,28 @@ impl Layout {
             head[p.j as usize] |= cj > ci;
         }
         let mut edge = head.clone();
+        let mut first_tail: Vec<usize> = bounds[1..].to_vec();
         for p in pairs {
             let (i, j) = (p.i as usize, p.j as usize);
             edge[i] |= head[j] || chunk[j] != chunk[i];
+            if chunk[j] != chunk[i] {
+                let f = &mut first_tail[chunk[i] as usize];
+                *f = (*f).min(i);
+            }
         }
         let heads = (0..n).filter(|&s| head[s]).collect();
-        let pair_bounds = bounds.iter().map(|&s| adj.own[s] as usize).collect();
+        let pair_bounds: Vec<usize> = bounds.iter().map(|&s| adj.own[s] as usize).collect();
+        let tail_slot = (0..t).map(|c| first_tail[c] - bounds[c]).collect();
+        let tail_pair = (0..t)
+            .map(|c| {
+                let first = if first_tail[c] < n {
+                    adj.own[first_tail[c]] as usize
+                } else {
+                    pair_bounds[t]
+                };
+                first - pair_bounds[c]
+            })
+            .collect();
         Some(Self {
             threads: t,
             pair_bounds,
@@ -219,6 +243,8 @@ impl Layout {
             head,
             edge,
             heads,
+            tail_slot,
+            tail_pair,
             work: Vec::new(),
             cut_z: Vec::new(),
         })
@@ -240,6 +266,11 @@ impl Layout {
         let a = self.heads.partition_point(|&h| h < lo);
         let b = self.heads.partition_point(|&h| h < hi);
         &self.heads[a..b]
+    }
+
+    /// Chunk `c`'s first tail, as a slot and as a pair index from the chunk's start.
+    pub(super) fn tail_of(&self, c: usize) -> (usize, usize) {
+        (self.tail_slot[c], self.tail_pair[c])
     }
 
     #[cfg(test)]
@@ -409,7 +440,8 @@ impl DemBackend {
                 next_ghost: &[],
                 skip: &[],
             };
-            sweep_chunk::<false>(&r, &mut parts.chunks[0], parts.pair_force[0]);
+            let all = 0..parts.chunks[0].kin.len();
+            sweep_chunk::<false>(&r, &mut parts.chunks[0], parts.pair_force[0], 0, all);
             return;
         }
         let Parts {
@@ -430,25 +462,50 @@ impl DemBackend {
                     next_ghost,
                     skip: &[],
                 };
-                sweep_chunk::<true>(&r, c, pf)
+                let all = 0..c.kin.len();
+                sweep_chunk::<true>(&r, c, pf, 0, all)
             });
         for t in 1..chunks.len() {
             let (before, own) = pair_force.split_at_mut(t);
-            let pf = (&*before[t - 1], &*own[0]);
+            let pf = (&*before[t - 1], OwnForces::whole(own[0]));
             finish_heads(&ctx, adj, layout.heads_of(t), &mut chunks[t], pf, ghost[t]);
         }
     }
 }
 
+/// A chunk's pair forces, held in two parts: the pairs before its first tail (`lo`, which
+/// only its own heads read) and from there on (`hi`, which the next chunk's heads read).
+pub(super) struct OwnForces<'a> {
+    pub(super) lo: &'a [PairForce],
+    pub(super) hi: &'a [PairForce],
+}
+
+impl<'a> OwnForces<'a> {
+    /// All of a chunk's pair forces in one part.
+    pub(super) fn whole(all: &'a [PairForce]) -> Self {
+        Self { lo: all, hi: &[] }
+    }
+
+    /// Pair `lq`, counted from the chunk's first.
+    #[inline(always)]
+    fn get(&self, lq: usize) -> &PairForce {
+        match self.lo.get(lq) {
+            Some(p) => p,
+            None => &self.hi[lq - self.lo.len()],
+        }
+    }
+}
+
 /// Advances chunk `c`'s heads (slots `heads`), once every chunk has been swept: each sums
-/// its forces from the pair buffers of the chunk before (`pf.0`) and its own (`pf.1`), in
-/// pair order, and leaves its new state in the chunk's ghost copy for the next step.
+/// its forces from the pair buffer of the chunk before (`pf.0`, the part from its first
+/// tail on, which ends where this chunk's pairs begin) and its own (`pf.1`), in pair
+/// order, and leaves its new state in the chunk's ghost copy for the next step.
 pub(super) fn finish_heads(
     ctx: &StepCtx,
     adj: &Adjacency,
     heads: &[usize],
     c: &mut Chunk,
-    pf: (&[PairForce], &[PairForce]),
+    pf: (&[PairForce], OwnForces),
     ghost: &mut [Kin],
 ) {
     let (before, own) = pf;
@@ -463,13 +520,14 @@ pub(super) fn finish_heads(
             let p = if q < own0 {
                 &before[q - before0]
             } else {
-                &own[q - own0]
+                own.get(q - own0)
             };
             f[0] -= p.f[0];
             f[1] -= p.f[1];
             f[2] += p.ft;
         }
-        for p in &own[adj.own(h).start - own0..adj.own(h).end - own0] {
+        for q in adj.own(h) {
+            let p = own.get(q - own0);
             f[0] += p.f[0];
             f[1] += p.f[1];
             f[2] += p.ft;
@@ -479,17 +537,25 @@ pub(super) fn finish_heads(
     }
 }
 
-/// The sweep over one chunk: every pair whose i is in it, every disk in it but its heads.
-/// `CUT` false: the only chunk, without heads. With `CUT`, only the disks on an edge
-/// (`Layout::edge`) take the path that tests heads and the chunk's end per pair, which
-/// would otherwise cost every pair.
-pub(super) fn sweep_chunk<const CUT: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce]) {
+/// The sweep over the chunk's slots `slots` (counted from its start): every pair whose i
+/// is one of them, every one of them but the heads. `forces` holds the chunk's pair
+/// forces from its pair `f0` on (the whole chunk's, or a part of it that holds those
+/// slots' pairs). `CUT` false: the only chunk, without heads. With `CUT`, only the disks
+/// on an edge (`Layout::edge`) take the path that tests heads and the chunk's end per
+/// pair, which would otherwise cost every pair.
+pub(super) fn sweep_chunk<const CUT: bool>(
+    r: &Reads,
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+    f0: usize,
+    slots: std::ops::Range<usize>,
+) {
     // The test for free flight only where some disk flies: it cost the settling pile,
     // which has none, 2-5 % of its step.
     if c.fly {
-        sweep_disks::<CUT, true>(r, c, forces);
+        sweep_disks::<CUT, true>(r, c, forces, f0, slots);
     } else {
-        sweep_disks::<CUT, false>(r, c, forces);
+        sweep_disks::<CUT, false>(r, c, forces, f0, slots);
     }
 }
 
@@ -500,8 +566,12 @@ fn sweep_disks<const CUT: bool, const FLY: bool>(
     r: &Reads,
     c: &mut Chunk,
     forces: &mut [PairForce],
+    f0: usize,
+    slots: std::ops::Range<usize>,
 ) {
-    for li in 0..c.kin.len() {
+    // Within the chunk, so that the compiler drops its bounds checks (4 % of a step).
+    let slots = slots.start..slots.end.min(c.kin.len());
+    for li in slots {
         let i = li + c.start;
         if FLY && r.adj.free[i] {
             if r.skip.get(li) != Some(&true) {
@@ -510,12 +580,12 @@ fn sweep_disks<const CUT: bool, const FLY: bool>(
             continue;
         }
         if CUT && r.layout.edge[i] {
-            disk_pairs::<true>(r, c, forces, li);
+            disk_pairs::<true>(r, c, forces, f0, li);
             if r.layout.head[i] {
                 continue;
             }
         } else {
-            disk_pairs::<false>(r, c, forces, li);
+            disk_pairs::<false>(r, c, forces, f0, li);
         }
         let f = std::mem::replace(&mut c.acc[li], c.body[li].start_sum(r.ctx.g));
         c.advance(r.ctx, li, f);
@@ -536,9 +606,16 @@ pub(super) struct Reads<'a> {
 }
 
 /// Disk `li`'s own pairs into the sums. `EDGE`: it or a partner may be a head, and a
-/// partner may lie in the next chunk (read through its ghost).
+/// partner may lie in the next chunk (read through its ghost). `forces` starts at the
+/// chunk's pair `f0`.
 #[inline(always)]
-fn disk_pairs<const EDGE: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForce], li: usize) {
+fn disk_pairs<const EDGE: bool>(
+    r: &Reads,
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+    f0: usize,
+    li: usize,
+) {
     let Reads {
         ctx,
         layout,
@@ -566,7 +643,7 @@ fn disk_pairs<const EDGE: bool>(r: &Reads, c: &mut Chunk, forces: &mut [PairForc
         // (not writing the buffer saved 10-15 % on one thread).
         let mut local = PairForce::default();
         let out = if hi || hj {
-            &mut forces[lq]
+            &mut forces[lq - f0]
         } else {
             &mut local
         };

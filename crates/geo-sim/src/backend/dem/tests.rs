@@ -341,3 +341,24 @@ fn a_pour_with_free_flight_keeps_the_bits() {
         assert_eq!(plain.contacts, flown.contacts, "{threads} threads");
     }
 }
+
+/// The list's build limit (`BUILD_AT`): 0.45 skins for a pile at rest, less twice the
+/// fastest disk's step (|v_x| + |v_z|) dt, and 0 when that step is longer.
+#[test]
+fn the_build_limit_leaves_room_for_the_fastest_disk() {
+    let cfg = scene(&["particles.count=20"]);
+    let cloud = pour_cloud(&cfg, 1).unwrap();
+    let mut b = DemBackend::new(&cfg, &cloud, 1).unwrap();
+    let (skin, dt) = (b.skin, b.dt);
+    assert!((b.build_limit - 0.45 * skin).abs() < 1e-15 * skin);
+    let v = 0.05 * skin / dt;
+    b.kin[3].v = [v, -v];
+    b.rebuild();
+    assert!((b.build_limit - 0.25 * skin).abs() < 1e-12 * skin);
+    let ctx = step_ctx!(b);
+    let at = |d: f64| past_build_limit(&ctx, [0.1 + d, 0.2], [0.1, 0.2]);
+    assert!(!at(0.249 * skin) && at(0.251 * skin));
+    b.kin[3].v = [0.3 * skin / dt, 0.0];
+    b.rebuild();
+    assert_eq!(b.build_limit, 0.0);
+}
