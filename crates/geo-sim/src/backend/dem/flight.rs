@@ -7,10 +7,10 @@
 //! chunk up to `BLOCK` steps ahead at once, in one tight loop over their positions and
 //! velocities (the same additions in the same order, so the same bits), and the sweep skips
 //! them meanwhile: nothing reads a free disk during a region. The block stops at the step
-//! at which the first of them has moved half a skin since the list build, and the thread
-//! flags the build at that step, as the update would have. A region that ends inside a
-//! block (another disk's build, the servo, the cores taken) moves them again from the
-//! block's start by the steps it ran.
+//! at which the first of them has moved past the list's build limit (`BUILD_AT`), and the
+//! thread flags the build at that step, as the update would have. A region that ends
+//! inside a block (another disk's build, the servo, the cores taken) moves them again from
+//! the block's start by the steps it ran.
 
 use super::kernel::{fly_increment, past_build_limit};
 use super::sweep::Chunk;
@@ -97,7 +97,7 @@ impl Flight {
     }
 
     /// Moves the block's disks from its start by up to `steps` steps into the chunk,
-    /// stopping after the first step at which one has moved half a skin since the build
+    /// stopping after the first step at which one has moved past the build limit
     /// when `stop` (the steps run and whether it stopped so).
     fn run(&self, ctx: &StepCtx, c: &mut Chunk, steps: u64, stop: bool) -> (u64, bool) {
         if self.slots.is_empty() {

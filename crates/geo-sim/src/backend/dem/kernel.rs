@@ -247,8 +247,8 @@ impl Adjacency {
 
     /// Marks the disks in free flight: no pair listed, no live boundary contact, and more
     /// than `margin` (m) from the floor and both walls. The list is rebuilt before any disk
-    /// has moved skin / 2, so with a margin of at least that no pair, wall or floor can
-    /// reach them before. (Not for a scene with a footing, which moves.)
+    /// has moved skin / 2 (`BUILD_AT`), so with a margin of at least that no pair, wall or
+    /// floor can reach them before. (Not for a scene with a footing, which moves.)
     pub(super) fn mark_free(&mut self, kin: &[Kin], touching: &[u8], domain: &Domain, margin: f64) {
         self.free = kin
             .iter()

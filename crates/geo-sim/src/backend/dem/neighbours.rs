@@ -1,6 +1,7 @@
 //! Neighbour search: a cell grid builds a Verlet list of the pairs closer than
-//! r_i + r_j + skin; the list is rebuilt only when some disk has moved more than skin / 2
-//! since the last build, so no contact can be missed in between.
+//! r_i + r_j + skin; the list is rebuilt before any disk has moved more than skin / 2 since
+//! the last build when forces are evaluated (`super::BUILD_AT`), so no contact can be
+//! missed in between.
 
 /// A candidate pair, i < j, with its tangential spring (the only state a contact carries
 /// from step to step: its forces are recomputed, see `super::PairForce`).
