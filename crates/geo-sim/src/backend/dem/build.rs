@@ -2,7 +2,7 @@
 //! constants, the slots' sort along the cell grid, the stiffness scale.
 
 use geo_core::Domain;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::*;
 
@@ -165,14 +165,17 @@ impl DemBackend {
     }
 
     pub(super) fn maybe_rebuild(&mut self) {
-        if std::mem::take(&mut self.build_now) {
+        if self.build_now {
             self.rebuild();
         }
     }
 
-    /// New Verlet list, its per-pair constants and the per-disk index of its pairs.
+    /// New Verlet list, its per-pair constants and the per-disk index of its pairs; any
+    /// build flagged or pending is done by it.
     pub(super) fn rebuild(&mut self) {
         self.builds += 1;
+        self.rebuild_due.store(false, Ordering::Relaxed);
+        (self.build_pending, self.build_now) = (false, false);
         let was = self.sort_slots();
         let x: Vec<[f64; 2]> = self.kin.iter().map(|k| k.x).collect();
         let r: Vec<f64> = self.kin.iter().map(|k| k.r).collect();

@@ -9,7 +9,6 @@
 //! `tests.rs`: a run continued from a checkpoint equals the run that wrote it, bit for bit.
 
 use geo_core::{Checkpoint, Spring, WallSpring};
-use std::sync::atomic::Ordering;
 
 use super::*;
 use crate::config::out_of_range;
@@ -40,8 +39,6 @@ impl DemBackend {
     /// The state to continue from (the footing, if any, is not part of it).
     pub fn checkpoint(&mut self) -> Checkpoint {
         self.rebuild();
-        self.rebuild_due.store(false, Ordering::Relaxed);
-        (self.build_pending, self.build_now) = (false, false);
         let disks = self.disks_in_slots();
         Checkpoint {
             backend: self.name().into(),

@@ -226,15 +226,9 @@ impl Layout {
         let heads = (0..n).filter(|&s| head[s]).collect();
         let pair_bounds: Vec<usize> = bounds.iter().map(|&s| adj.own[s] as usize).collect();
         let tail_slot = (0..t).map(|c| first_tail[c] - bounds[c]).collect();
+        // (`own` has n + 1 entries: a chunk without a tail ends at its last pair.)
         let tail_pair = (0..t)
-            .map(|c| {
-                let first = if first_tail[c] < n {
-                    adj.own[first_tail[c]] as usize
-                } else {
-                    pair_bounds[t]
-                };
-                first - pair_bounds[c]
-            })
+            .map(|c| adj.own[first_tail[c]] as usize - pair_bounds[c])
             .collect();
         Some(Self {
             threads: t,
