@@ -5,7 +5,12 @@
 //! apt-get install -y lammps yade                  # Debian's packages, once
 //! cargo run --release --example bench_peers [-- STEPS]
 //! cargo run --release --example bench_peers -- pour [SEED ...]   # whole Case 1 pours
+//! cargo run --release --example bench_peers -- pour-between [SEED ...]
 //! ```
+//! With `pour-between`: each seed's DEM pour, LAMMPS's on one process, and the DEM's again,
+//! so that the two DEM pours bracket the hour LAMMPS ran in (the host's load moves a
+//! two-thread pour more than one process: their mean is the fairer match), and no
+//! two-process run.
 //! With `pour`: the Case 1 pour of each SEED (default 5) from the same cloud, the DEM's to
 //! rest at the scene's E = 1e10 Pa (`mesogeo run`'s pour, on the pool's threads) against
 //! LAMMPS's set-up of docs/benchmarks/peers.md (k_n = 5e7 N/m, 500 000 steps, its pour of
@@ -236,9 +241,8 @@ fn run_dem(cfg: &SceneConfig, cloud: &[DiskInit], steps: u64, threads: usize) ->
 /// rms speed below 1e-3 m/s.
 const POUR_STEPS: u64 = 500_000;
 
-/// Whole Case 1 pours of `seeds`, the DEM's to rest against LAMMPS's `POUR_STEPS`, from the
-/// same cloud.
-fn pours(lammps_cfg: &SceneConfig, seeds: &[u64]) {
+/// The Case 1 scene on the DEM, after printing the machine and both codes' set-ups.
+fn pour_scene() -> SceneConfig {
     let cfg = SceneConfig::load(
         std::path::Path::new(SCENE),
         &["backend.kind=\"dem\"".into()],
@@ -251,6 +255,13 @@ fn pours(lammps_cfg: &SceneConfig, seeds: &[u64]) {
         cfg.particles.count,
         cfg.particles.youngs_modulus
     );
+    cfg
+}
+
+/// Whole Case 1 pours of `seeds`, the DEM's to rest against LAMMPS's `POUR_STEPS`, from the
+/// same cloud.
+fn pours(lammps_cfg: &SceneConfig, seeds: &[u64]) {
+    let cfg = pour_scene();
     println!(
         "| seed | DEM s (pool threads) | DEM steps | LAMMPS 1 process s | LAMMPS 2 processes s | \
          LAMMPS 1 / DEM | LAMMPS 2 / DEM |"
@@ -273,6 +284,35 @@ fn pours(lammps_cfg: &SceneConfig, seeds: &[u64]) {
     }
 }
 
+/// `pours` with the DEM run before and after LAMMPS's one-process pour (module docs).
+fn pours_between(lammps_cfg: &SceneConfig, seeds: &[u64]) {
+    let cfg = pour_scene();
+    println!(
+        "| seed | DEM steps | DEM before s | LAMMPS 1 process s | DEM after s | same bits | \
+         LAMMPS / mean DEM |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for &seed in seeds {
+        let cloud = pour_cloud(&cfg, seed).expect("cloud");
+        let dir = tempfile::tempdir().expect("temp dir");
+        lammps_files(dir.path(), &cloud, lammps_cfg, POUR_STEPS);
+        let pour = || mesogeo::geo_sim::scene::pour::pour(&cfg, seed, &mut |_| {}).expect("pour");
+        let before = pour();
+        let lammps = run_lammps(dir.path(), 1);
+        let after = pour();
+        let same = before.snapshot.disks == after.snapshot.disks;
+        let mean = 0.5 * (before.wall_time + after.wall_time);
+        let (l, ratio) = match lammps {
+            Ok(l) => (format!("{l:.1}"), format!("{:.3}", l / mean)),
+            Err(e) => (e, "-".into()),
+        };
+        println!(
+            "| {seed} | {} | {:.2} | {l} | {:.2} | {same} | {ratio} |",
+            before.snapshot.meta.steps, before.wall_time, after.wall_time
+        );
+    }
+}
+
 fn main() {
     // k_n = E t with t = 1 m: E = 5e7 Pa gives LAMMPS's k_n.
     let cfg = SceneConfig::load(
@@ -285,12 +325,18 @@ fn main() {
         ],
     )
     .expect("scene");
-    if std::env::args().nth(1).as_deref() == Some("pour") {
+    let mode = std::env::args().nth(1);
+    if matches!(mode.as_deref(), Some("pour" | "pour-between")) {
         let seeds: Vec<u64> = std::env::args()
             .skip(2)
             .filter_map(|s| s.parse().ok())
             .collect();
-        pours(&cfg, if seeds.is_empty() { &[5] } else { &seeds });
+        let seeds = if seeds.is_empty() { vec![5] } else { seeds };
+        if mode.as_deref() == Some("pour") {
+            pours(&cfg, &seeds);
+        } else {
+            pours_between(&cfg, &seeds);
+        }
         return;
     }
     let steps: u64 = std::env::args()
