@@ -7,16 +7,16 @@
 //! cargo run --release --example bench_peers -- pour [SEED ...]   # whole Case 1 pours
 //! cargo run --release --example bench_peers -- pour-between [SEED ...]
 //! ```
-//! With `pour-between`: each seed's DEM pour, LAMMPS's on one process, and the DEM's again,
-//! so that the two DEM pours bracket the hour LAMMPS ran in (the host's load moves a
-//! two-thread pour more than one process: their mean is the fairer match), and no
-//! two-process run.
 //! With `pour`: the Case 1 pour of each SEED (default 5) from the same cloud, the DEM's to
 //! rest at the scene's E = 1e10 Pa (`mesogeo run`'s pour, on the pool's threads) against
 //! LAMMPS's set-up of docs/benchmarks/peers.md (k_n = 5e7 N/m, 500 000 steps, its pour of
 //! 155 s) on 1 and 2 processes, in one run: the host's load moves the times by tens of per
 //! cent, the ratios much less (LAMMPS's steps are the same in every run, the DEM's are the
 //! seed's).
+//! With `pour-between`: each seed's DEM pour, LAMMPS's on one process, and the DEM's again,
+//! so that the two DEM pours bracket the hour LAMMPS ran in (the host's load moves a
+//! two-thread pour more than one process: their mean is the fairer match), and no
+//! two-process run.
 //! The scene is `bench_dem`'s: 5000 disks of D = 0.01 m on a triangular lattice 1e-4 D
 //! apart, compressing under gravity (every disk in contact, like a settled pile). Both codes
 //! get the same stiffness k_n = 5e7 N/m (the LAMMPS set-up of docs/benchmarks/peers.md, E r), k_t = k_n / 4,
