@@ -33,15 +33,13 @@
 //! same values in the same order (tested through `results_do_not_depend_on_the_thread_count`).
 
 use std::sync::RwLock;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use super::flight::Flight;
-use super::region::{
-    CONTENDED_SLEEPS, CONTENDED_WINDOW, Park, PoisonOnPanic, Ran, on_threads, read, write,
-};
-use super::sweep::{Chunk, OwnForces, Parts, Reads, finish_heads, sweep_chunk};
-use super::{DemBackend, Kin, PairForce, StepCtx};
+use super::region::{Contention, Park, PoisonOnPanic, Ran, RegionParts, on_threads, read, write};
+use super::sweep::{Chunk, OwnForces, Reads, finish_heads, sweep_chunk};
+use super::{DemBackend, PairForce, StepCtx};
 
 /// No step yet: the value of `first_flag` and `bail_after` until one is set.
 const NONE: u64 = u64::MAX;
@@ -50,14 +48,14 @@ impl DemBackend {
     /// Runs 1 to `n` steps in one region of one thread per chunk (the layout must have two
     /// or more), without a servo (module docs).
     pub(super) fn pipelined(&mut self, n: u64) -> Ran {
-        let (parts, layout, adj, ctx) = self.parts();
-        let Parts {
+        let (parts, layout, adj, ctx) = self.region_parts(n);
+        let RegionParts {
             chunks,
             pair_force,
-            ghost,
+            ghosts,
+            dues,
         } = parts;
         let threads = chunks.len();
-        debug_assert!(threads > 1 && n > 0);
         // Each chunk's pair forces cut at its first tail's first pair: the part before is
         // its thread's alone, the rest is read by the next chunk's heads too.
         let mut items = Vec::with_capacity(threads);
@@ -67,8 +65,6 @@ impl DemBackend {
             items.push((c, lo));
             tails.push(RwLock::new(hi));
         }
-        let ghosts: Vec<RwLock<&mut [Kin]>> = ghost.into_iter().map(RwLock::new).collect();
-        let dues: Vec<AtomicBool> = (0..threads).map(|_| AtomicBool::new(false)).collect();
         // Per chunk: steps swept, and steps completed (heads finished, flags recorded).
         let swept: Vec<AtomicU64> = (0..threads).map(|_| AtomicU64::new(0)).collect();
         let done: Vec<AtomicU64> = (0..threads).map(|_| AtomicU64::new(0)).collect();
@@ -89,7 +85,7 @@ impl DemBackend {
             let len = c.kin.len();
             let last = t + 1 == threads;
             let mut s = 0u64;
-            let mut slept_before = 0;
+            let mut contention = Contention::default();
             let mut work_ns = 0u64;
             let mut flight = Flight::default();
             loop {
@@ -150,14 +146,8 @@ impl DemBackend {
                 }
                 done[t].store(s, Ordering::SeqCst);
                 park.notify();
-                if t == 0 {
-                    let slept = park.slept.load(Ordering::Relaxed);
-                    if slept - slept_before >= CONTENDED_SLEEPS {
-                        bail_after.fetch_min(s + 1, Ordering::SeqCst);
-                    }
-                    if s.is_multiple_of(CONTENDED_WINDOW) {
-                        slept_before = slept;
-                    }
+                if t == 0 && contention.held(&park, s) {
+                    bail_after.fetch_min(s + 1, Ordering::SeqCst);
                 }
             }
             flight.finish(&ctx, &mut c, s);

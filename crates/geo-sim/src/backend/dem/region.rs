@@ -50,8 +50,8 @@ use std::time::{Duration, Instant};
 use geo_core::Footing;
 
 use super::flight::Flight;
-use super::sweep::{Chunk, OwnForces, Parts, Reads, finish_heads, sweep_chunk};
-use super::{DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
+use super::sweep::{Chunk, Layout, OwnForces, Parts, Reads, finish_heads, sweep_chunk};
+use super::{Adjacency, DemBackend, FOOTING_BIT, Kin, PairForce, StepCtx, footing_load};
 use crate::backend::{FootingReading, ServoFn};
 
 /// How long a barrier wait spins (yielding the core every few microseconds, so that a
@@ -69,10 +69,10 @@ const SPIN_FOR: Duration = Duration::from_millis(2);
 /// give a thread up: a count over the whole region ended five regions of one quiet pour.
 /// The results are the same bits on any number of threads, so the switch changes nothing
 /// else.
-pub(super) const CONTENDED_SLEEPS: usize = 8;
+const CONTENDED_SLEEPS: usize = 8;
 
 /// Steps over which `CONTENDED_SLEEPS` are counted.
-pub(super) const CONTENDED_WINDOW: u64 = 64;
+const CONTENDED_WINDOW: u64 = 64;
 
 /// How long a backend whose region found the cores held steps on one thread before it
 /// tries two again.
@@ -90,7 +90,7 @@ pub(super) struct Park {
     sleepers: AtomicUsize,
     /// Waits that went to sleep so far: each waited `SPIN_FOR` for a thread that a step
     /// keeps busy for about 0.1 ms, so some other process holds the cores.
-    pub(super) slept: AtomicUsize,
+    slept: AtomicUsize,
     lock: Mutex<()>,
     wake: Condvar,
 }
@@ -201,6 +201,61 @@ impl Drop for PoisonOnPanic<'_> {
     }
 }
 
+/// The contention rule of the first thread of a region: the sleeps of its `Park` counted
+/// over windows of `CONTENDED_WINDOW` steps.
+#[derive(Default)]
+pub(super) struct Contention {
+    /// The sleeps counted before the present window.
+    slept_before: usize,
+}
+
+impl Contention {
+    /// After `steps` steps of the region: true when `CONTENDED_SLEEPS` waits have slept
+    /// in the present window (other processes hold the cores).
+    pub(super) fn held(&mut self, park: &Park, steps: u64) -> bool {
+        let slept = park.slept.load(Ordering::Relaxed);
+        let held = slept - self.slept_before >= CONTENDED_SLEEPS;
+        if steps.is_multiple_of(CONTENDED_WINDOW) {
+            self.slept_before = slept;
+        }
+        held
+    }
+}
+
+/// What a region's threads share, cut for them: the chunks, their pair forces, the heads'
+/// ghosts behind one lock per chunk (which the waits leave uncontended), and one build
+/// flag per thread.
+pub(super) struct RegionParts<'a> {
+    pub(super) chunks: Vec<Chunk<'a>>,
+    pub(super) pair_force: Vec<&'a mut [PairForce]>,
+    pub(super) ghosts: Vec<RwLock<&'a mut [Kin]>>,
+    pub(super) dues: Vec<AtomicBool>,
+}
+
+impl DemBackend {
+    /// `parts`, cut for a region of `n` steps on two or more chunks.
+    pub(super) fn region_parts(
+        &mut self,
+        n: u64,
+    ) -> (RegionParts<'_>, &Layout, &Adjacency, StepCtx<'_>) {
+        let (parts, layout, adj, ctx) = self.parts();
+        let Parts {
+            chunks,
+            pair_force,
+            ghost,
+        } = parts;
+        debug_assert!(chunks.len() > 1 && n > 0);
+        let dues = chunks.iter().map(|_| AtomicBool::new(false)).collect();
+        let parts = RegionParts {
+            chunks,
+            pair_force,
+            ghosts: ghost.into_iter().map(RwLock::new).collect(),
+            dues,
+        };
+        (parts, layout, adj, ctx)
+    }
+}
+
 /// Runs `run(t, item)` for each of `items` on a thread of its own (the first on this
 /// one) and returns the first thread's answer with every thread's sweep times in order.
 pub(super) fn on_threads<T: Send>(
@@ -282,18 +337,16 @@ impl DemBackend {
     /// `Backend::step_servo` does) returns None.
     pub(super) fn region(&mut self, n: u64, servo: Option<&mut ServoFn>) -> Ran {
         let time0 = self.time;
-        let (parts, layout, adj, ctx) = self.parts();
-        let Parts {
+        let (parts, layout, adj, ctx) = self.region_parts(n);
+        let RegionParts {
             chunks,
             pair_force,
-            ghost,
+            ghosts,
+            dues,
         } = parts;
         let threads = chunks.len();
-        debug_assert!(threads > 1 && n > 0);
         let forces: Vec<RwLock<&mut [PairForce]>> =
             pair_force.into_iter().map(RwLock::new).collect();
-        let ghosts: Vec<RwLock<&mut [Kin]>> = ghost.into_iter().map(RwLock::new).collect();
-        let dues: Vec<AtomicBool> = (0..threads).map(|_| AtomicBool::new(false)).collect();
         let barrier = SpinBarrier::new(threads);
         let servo = servo.filter(|_| ctx.footing.is_some()).map(Mutex::new);
         let on_footing: Vec<Mutex<OnFooting>> = (0..threads).map(|_| Mutex::default()).collect();
@@ -309,8 +362,7 @@ impl DemBackend {
             };
             let heads = layout.heads_of(t);
             let (mut k, mut time): (u64, f64) = (0, time0);
-            // The sleeps counted before the present window of `CONTENDED_WINDOW` steps.
-            let mut slept_before = 0;
+            let mut contention = Contention::default();
             let mut sweep_ns = 0u64;
             let mut flight = Flight::default();
             let mut flagged = None;
@@ -335,14 +387,7 @@ impl DemBackend {
                     sweep_ns += t0.elapsed().as_nanos() as u64;
                 }
                 // The first thread alone decides, and the barrier tells every thread.
-                let mut bail = false;
-                if t == 0 {
-                    let slept = barrier.park.slept.load(Ordering::Relaxed);
-                    bail = slept - slept_before >= CONTENDED_SLEEPS;
-                    if (k + 1).is_multiple_of(CONTENDED_WINDOW) {
-                        slept_before = slept;
-                    }
-                }
+                let bail = t == 0 && contention.held(&barrier.park, k + 1);
                 let contended = barrier.wait(bail);
                 if t > 0 {
                     let (before, own) = (read(&forces[t - 1]), read(&forces[t]));
