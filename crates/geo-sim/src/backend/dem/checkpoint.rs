@@ -115,10 +115,16 @@ impl DemBackend {
             b.touching[k] = c.touching[k];
         }
         for s in &c.springs {
-            let q = b
-                .pairs
-                .binary_search_by_key(&(s.i, s.j), |p| (p.i, p.j))
-                .map_err(|_| {
+            // The run of slot i (touching pairs first, `build_pairs`), searched for j.
+            let run = if (s.i as usize) < n {
+                b.adjacency.own(s.i as usize)
+            } else {
+                0..0
+            };
+            let q = run
+                .into_iter()
+                .find(|&q| b.pairs[q].j == s.j)
+                .ok_or_else(|| {
                     SimError::Checkpoint(format!(
                         "the spring of slots {} and {} is not a pair of the list (another skin?)",
                         s.i, s.j

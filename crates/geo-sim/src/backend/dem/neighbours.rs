@@ -13,9 +13,12 @@ pub struct Pair {
     pub us: f64,
 }
 
-/// All pairs within `r_i + r_j + skin`, sorted by (i, j), carrying over the springs of the
-/// pairs of `old` (also sorted), whose disks sat in slots `was[s]` for the present slot s
-/// (`None`: the same slots).
+/// All pairs within `r_i + r_j + skin`, sorted by i, carrying over the springs of the pairs
+/// of `old`, whose disks sat in slots `was[s]` for the present slot s (`None`: the same
+/// slots). Within each disk's run the pairs touching at the build come first, each group
+/// by j: the sweep's test of whether a pair touches then takes the same branch for a run
+/// of pairs, not a random one for each (in a pile at rest most contacts last from one
+/// build to the next; `docs/benchmarks/dem.md`, "Touching pairs first").
 pub fn build_pairs(
     x: &[[f64; 2]],
     r: &[f64],
@@ -112,34 +115,29 @@ pub fn build_pairs(
         if !ordered {
             row.sort_unstable();
         }
-        pairs.extend(row.iter().map(|&b| Pair {
+        let touching = |b: &&u32| {
+            let b = **b as usize;
+            let (dx, dz) = (x[b][0] - x[a][0], x[b][1] - x[a][1]);
+            let reach = r[a] + r[b];
+            dx * dx + dz * dz < reach * reach
+        };
+        let pair = |&b: &u32| Pair {
             i: a as u32,
             j: b,
             ..Pair::default()
-        }));
+        };
+        pairs.extend(row.iter().filter(touching).map(pair));
+        pairs.extend(row.iter().filter(|b| !touching(b)).map(pair));
     }
     carry_springs(&mut pairs, old, was, n);
     pairs
 }
 
-/// Copies each pair's spring from the same two disks' pair in `old`. A pair whose ends
-/// swapped order keeps its spring: the sliding velocity is the same seen from either end
-/// (`super::law`, tested).
+/// Copies each pair's spring from the same two disks' pair in `old` (sorted by i). A pair
+/// whose ends swapped order keeps its spring: the sliding velocity is the same seen from
+/// either end (`super::law`, tested).
 fn carry_springs(pairs: &mut [Pair], old: &[Pair], was: Option<&[u32]>, n: usize) {
-    let Some(was) = was else {
-        // The same slots: both lists sorted by (i, j).
-        let mut k = 0;
-        for p in pairs {
-            while k < old.len() && (old[k].i, old[k].j) < (p.i, p.j) {
-                k += 1;
-            }
-            if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
-                p.us = old[k].us;
-            }
-        }
-        return;
-    };
-    // Each old slot's run of pairs (old is sorted by i), searched for the old j.
+    // Each old slot's run of pairs, searched for the old j (a run holds a few pairs).
     let mut start = vec![0usize; n + 1];
     for q in old {
         start[q.i as usize + 1] += 1;
@@ -147,8 +145,9 @@ fn carry_springs(pairs: &mut [Pair], old: &[Pair], was: Option<&[u32]>, n: usize
     for k in 0..n {
         start[k + 1] += start[k];
     }
+    let slot = |s: u32| was.map_or(s, |w| w[s as usize]);
     for p in pairs {
-        let (a, b) = (was[p.i as usize], was[p.j as usize]);
+        let (a, b) = (slot(p.i), slot(p.j));
         let (i, j) = (a.min(b), a.max(b));
         let run = &old[start[i as usize]..start[i as usize + 1]];
         if let Some(q) = run.iter().find(|q| q.j == j) {
@@ -160,6 +159,30 @@ fn carry_springs(pairs: &mut [Pair], old: &[Pair], was: Option<&[u32]>, n: usize
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Sorted by i; within a run, the pairs touching at `x` first, each group by j.
+    fn in_build_order(pairs: &[Pair], x: &[[f64; 2]], r: &[f64]) -> bool {
+        let key = |p: &Pair| {
+            let (a, b) = (p.i as usize, p.j as usize);
+            let d = (x[b][0] - x[a][0]).hypot(x[b][1] - x[a][1]);
+            (p.i, d >= r[a] + r[b], p.j)
+        };
+        pairs.windows(2).all(|w| key(&w[0]) < key(&w[1]))
+    }
+
+    /// Disk 0 touches disk 2 and is within the skin of disk 1: pair (0, 2) comes first, and
+    /// both springs are found again though the run is not in the order of j.
+    #[test]
+    fn touching_pairs_come_first_and_keep_their_springs() {
+        let x = [[0.0, 0.0], [1.1, 0.0], [0.0, 0.99]];
+        let r = [0.5; 3];
+        let mut pairs = build_pairs(&x, &r, 0.2, &[], None);
+        let ends: Vec<(u32, u32)> = pairs.iter().map(|p| (p.i, p.j)).collect();
+        assert_eq!(ends, vec![(0, 2), (0, 1)]);
+        (pairs[0].us, pairs[1].us) = (3.0, 2.0);
+        let again = build_pairs(&x, &r, 0.2, &pairs, None);
+        assert_eq!((again[0].us, again[1].us), (3.0, 2.0));
+    }
 
     #[test]
     fn finds_exactly_the_close_pairs() {
@@ -181,7 +204,12 @@ mod tests {
                 }
             }
         }
-        let got: Vec<(u32, u32)> = pairs.iter().map(|p| (p.i, p.j)).collect();
+        let mut got: Vec<(u32, u32)> = pairs.iter().map(|p| (p.i, p.j)).collect();
+        assert!(
+            in_build_order(&pairs, &x, &r),
+            "not sorted by i, touching first"
+        );
+        got.sort_unstable();
         assert_eq!(got, brute);
         // The same disks in the grid's cell order take the four-cell stencil: the same
         // pairs, renumbered.
@@ -209,11 +237,7 @@ mod tests {
             .collect();
         back.sort_unstable();
         assert_eq!(back, brute);
-        assert!(
-            sorted
-                .windows(2)
-                .all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j))
-        );
+        assert!(in_build_order(&sorted, &xs, &rs));
         // Springs are carried over.
         let mut old = pairs.clone();
         old[3].us = 1.5;
