@@ -84,7 +84,7 @@ pub fn build_pairs(
     let stencil: &[(isize, isize)] = if ordered { &AFTER } else { &ALL };
     // About as many pairs as the last list had.
     let mut pairs = Vec::with_capacity(old.len() + old.len() / 8);
-    let mut row = Vec::new();
+    let (mut row, mut apart) = (Vec::new(), Vec::new());
     for a in 0..n {
         let (ci, cj) = cells[a];
         row.clear();
@@ -115,19 +115,22 @@ pub fn build_pairs(
         if !ordered {
             row.sort_unstable();
         }
-        let touching = |b: &&u32| {
-            let b = **b as usize;
-            let (dx, dz) = (x[b][0] - x[a][0], x[b][1] - x[a][1]);
-            let reach = r[a] + r[b];
-            dx * dx + dz * dz < reach * reach
-        };
-        let pair = |&b: &u32| Pair {
+        let pair = |b: u32| Pair {
             i: a as u32,
             j: b,
             ..Pair::default()
         };
-        pairs.extend(row.iter().filter(touching).map(pair));
-        pairs.extend(row.iter().filter(|b| !touching(b)).map(pair));
+        apart.clear();
+        for &b in &row {
+            let (dx, dz) = (x[b as usize][0] - x[a][0], x[b as usize][1] - x[a][1]);
+            let reach = r[a] + r[b as usize];
+            if dx * dx + dz * dz < reach * reach {
+                pairs.push(pair(b));
+            } else {
+                apart.push(b);
+            }
+        }
+        pairs.extend(apart.iter().map(|&b| pair(b)));
     }
     carry_springs(&mut pairs, old, was, n);
     pairs
