@@ -112,6 +112,7 @@ impl DemBackend {
             region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             solo_until: None,
             free_flight: true,
+            wide: wide_sweep()?,
         };
         b.rebuild();
         Ok(b)
@@ -256,4 +257,37 @@ impl DemBackend {
         self.touching = gather(&self.touching, &perm);
         Some(perm)
     }
+}
+
+/// Whether the sweep takes its AVX-512 build (`sweep::wide`): `MESOGEO_DEM_SWEEP` unset or
+/// `auto` takes it where the processor has its features, `generic` never (for comparing
+/// the two builds in one binary: they give the same bits).
+fn wide_sweep() -> Result<bool, ConfigError> {
+    wide_sweep_for(&std::env::var(SWEEP_VAR).unwrap_or_default())
+}
+
+/// The environment variable that `wide_sweep` reads.
+pub(super) const SWEEP_VAR: &str = "MESOGEO_DEM_SWEEP";
+
+/// `wide_sweep` for the variable's value (empty when unset).
+pub(super) fn wide_sweep_for(choice: &str) -> Result<bool, ConfigError> {
+    match choice {
+        "" | "auto" => Ok(wide_available()),
+        "generic" => Ok(false),
+        other => Err(ConfigError::OutOfRange {
+            field: SWEEP_VAR.into(),
+            value: format!("{other:?}"),
+            allowed: "\"auto\" (the default) or \"generic\"".into(),
+        }),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(super) fn wide_available() -> bool {
+    super::sweep::wide::available()
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+pub(super) fn wide_available() -> bool {
+    false
 }

@@ -31,6 +31,9 @@ pub(super) struct StepCtx<'a> {
     /// has moved farther since the list build flags `due`.
     pub(super) build_limit2: f64,
     pub(super) due: &'a AtomicBool,
+    /// The sweep compiled for AVX-512 (`sweep::wide`): true only where the processor has
+    /// its features.
+    pub(super) wide: bool,
 }
 
 /// One pair's force from its two disks' states into `out`, advancing its tangential

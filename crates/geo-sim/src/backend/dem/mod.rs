@@ -135,6 +135,9 @@ pub struct DemBackend {
     /// Disks without neighbours take `kernel::fly` (the same bits); false only in the
     /// tests that compare the two paths.
     free_flight: bool,
+    /// The sweep takes its AVX-512 build (`sweep::wide`, the same bits): where the processor
+    /// has it, unless `MESOGEO_DEM_SWEEP=generic` (or a test) says otherwise.
+    wide: bool,
 }
 
 /// The step's constants of a `DemBackend`, borrowing its fields one by one (a method
@@ -151,6 +154,7 @@ macro_rules! step_ctx {
             rotations: $b.rotations,
             build_limit2: $b.build_limit.powi(2),
             due: &$b.rebuild_due,
+            wide: $b.wide,
         }
     };
 }

@@ -546,6 +546,20 @@ pub(super) fn sweep_chunk<const CUT: bool>(
 ) {
     // The test for free flight only where some disk flies: it cost the settling pile,
     // which has none, 2-5 % of its step.
+    #[cfg(target_arch = "x86_64")]
+    if r.ctx.wide {
+        // SAFETY: `wide` is set only where the processor has every feature that
+        // `wide::sweep_disks` is compiled for (`wide::available`).
+        #[allow(unsafe_code)]
+        unsafe {
+            if c.fly {
+                wide::sweep_disks::<CUT, true>(r, c, forces, f0, slots);
+            } else {
+                wide::sweep_disks::<CUT, false>(r, c, forces, f0, slots);
+            }
+        }
+        return;
+    }
     if c.fly {
         sweep_disks::<CUT, true>(r, c, forces, f0, slots);
     } else {
@@ -553,10 +567,59 @@ pub(super) fn sweep_chunk<const CUT: bool>(
     }
 }
 
+/// `sweep_disks` compiled for x86-64-v4 (AVX-512 encodings), chosen at run time: the same
+/// operations in the same order, so the same bits (no multiply and add is fused without
+/// `mul_add`), with 32 vector registers instead of 16, which spares the loop's spills
+/// (`docs/benchmarks/dem.md`, "The sweep compiled for AVX-512, chosen at run time").
+#[cfg(target_arch = "x86_64")]
+pub(super) mod wide {
+    use super::*;
+
+    /// `available` and `sweep_disks` from one list of features.
+    macro_rules! compiled_for {
+        ($($feature:tt),*) => {
+            /// True when this processor has every feature `sweep_disks` is compiled for.
+            pub(in super::super) fn available() -> bool {
+                true $(&& std::arch::is_x86_feature_detected!($feature))*
+            }
+
+            #[inline(never)]
+            $(#[target_feature(enable = $feature)])*
+            pub(super) fn sweep_disks<const CUT: bool, const FLY: bool>(
+                r: &Reads,
+                c: &mut Chunk,
+                forces: &mut [PairForce],
+                f0: usize,
+                slots: std::ops::Range<usize>,
+            ) {
+                sweep_body::<CUT, FLY>(r, c, forces, f0, slots)
+            }
+        };
+    }
+
+    // x86-64-v4's features.
+    compiled_for!(
+        "avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl", "avx2", "fma", "bmi1", "bmi2",
+        "lzcnt", "popcnt"
+    );
+}
+
 /// `sweep_chunk`'s loop; `FLY`: some disks are in free flight. Not inlined: each variant
 /// is then compiled as the one loop it is.
 #[inline(never)]
 fn sweep_disks<const CUT: bool, const FLY: bool>(
+    r: &Reads,
+    c: &mut Chunk,
+    forces: &mut [PairForce],
+    f0: usize,
+    slots: std::ops::Range<usize>,
+) {
+    sweep_body::<CUT, FLY>(r, c, forces, f0, slots)
+}
+
+/// The loop of both `sweep_disks`.
+#[inline(always)]
+fn sweep_body<const CUT: bool, const FLY: bool>(
     r: &Reads,
     c: &mut Chunk,
     forces: &mut [PairForce],

@@ -362,3 +362,56 @@ fn the_build_limit_leaves_room_for_the_fastest_disk() {
     b.rebuild();
     assert_eq!(b.build_limit, 0.0);
 }
+
+/// The sweep's AVX-512 build (`sweep::wide`) gives the bits of the generic one, in a pour
+/// from the falling cloud (free flight, the blocks of steps) to its landing, on one thread
+/// and on two. Where the processor lacks the features there is nothing to compare: the
+/// backend must then not have chosen it.
+#[test]
+fn the_wide_sweep_keeps_the_bits() {
+    let cfg = scene(&["particles.count=600", "domain.width=0.6"]);
+    let cloud = pour_cloud(&cfg, 3).unwrap();
+    let available = super::build::wide_available();
+    let chosen = DemBackend::new(&cfg, &cloud, 3).unwrap().wide;
+    let asked = std::env::var(super::build::SWEEP_VAR).unwrap_or_default();
+    if asked != "generic" {
+        assert_eq!(
+            chosen, available,
+            "the default takes the wide build where it runs"
+        );
+    }
+    if !available {
+        eprintln!("no AVX-512 on this processor: the wide sweep is not compared");
+        return;
+    }
+    let run = |threads: usize, wide: bool| {
+        pool(threads).install(|| {
+            let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
+            b.region_threads = usize::MAX;
+            b.wide = wide;
+            b.step(3000);
+            b.snapshot()
+        })
+    };
+    let generic = run(1, false);
+    assert!(!generic.contacts.is_empty(), "the cloud has landed");
+    for threads in [1, 2] {
+        let wide = run(threads, true);
+        assert_eq!(generic.disks, wide.disks, "{threads} threads");
+        assert_eq!(generic.contacts, wide.contacts, "{threads} threads");
+    }
+}
+
+/// `MESOGEO_DEM_SWEEP` takes `auto` (or nothing) and `generic`; anything else is refused,
+/// naming the variable and what it allows.
+#[test]
+fn the_sweep_variable_names_what_it_allows() {
+    use super::build::wide_sweep_for;
+    assert_eq!(wide_sweep_for("generic"), Ok(false));
+    assert_eq!(wide_sweep_for(""), wide_sweep_for("auto"));
+    let e = wide_sweep_for("avx2").unwrap_err().to_string();
+    assert!(
+        e.contains("MESOGEO_DEM_SWEEP") && e.contains("\"avx2\"") && e.contains("\"generic\""),
+        "{e}"
+    );
+}
