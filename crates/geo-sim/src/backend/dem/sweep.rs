@@ -567,6 +567,26 @@ pub(super) fn sweep_chunk<const CUT: bool>(
     }
 }
 
+/// `sweep_chunk`'s loop (`sweep_body`) as a function of its own, with the attributes given
+/// (`wide`'s features); `FLY`: some disks are in free flight. Not inlined: each variant is
+/// then compiled as the one loop it is.
+macro_rules! loop_fn {
+    ($(#[$attr:meta])* $vis:vis fn $name:ident) => {
+        #[inline(never)]
+        $(#[$attr])*
+        $vis fn $name<const CUT: bool, const FLY: bool>(
+            r: &Reads,
+            c: &mut Chunk,
+            forces: &mut [PairForce],
+            f0: usize,
+            slots: std::ops::Range<usize>,
+        ) {
+            sweep_body::<CUT, FLY>(r, c, forces, f0, slots)
+        }
+    };
+}
+loop_fn!(fn sweep_disks);
+
 /// `sweep_disks` compiled for x86-64-v4 (AVX-512 encodings), chosen at run time: the same
 /// operations in the same order, so the same bits (no multiply and add is fused without
 /// `mul_add`), with 32 vector registers instead of 16, which spares the loop's spills
@@ -583,17 +603,7 @@ pub(super) mod wide {
                 true $(&& std::arch::is_x86_feature_detected!($feature))*
             }
 
-            #[inline(never)]
-            $(#[target_feature(enable = $feature)])*
-            pub(super) fn sweep_disks<const CUT: bool, const FLY: bool>(
-                r: &Reads,
-                c: &mut Chunk,
-                forces: &mut [PairForce],
-                f0: usize,
-                slots: std::ops::Range<usize>,
-            ) {
-                sweep_body::<CUT, FLY>(r, c, forces, f0, slots)
-            }
+            loop_fn!($(#[target_feature(enable = $feature)])* pub(super) fn sweep_disks);
         };
     }
 
@@ -602,19 +612,6 @@ pub(super) mod wide {
         "avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl", "avx2", "fma", "bmi1", "bmi2",
         "lzcnt", "popcnt"
     );
-}
-
-/// `sweep_chunk`'s loop; `FLY`: some disks are in free flight. Not inlined: each variant
-/// is then compiled as the one loop it is.
-#[inline(never)]
-fn sweep_disks<const CUT: bool, const FLY: bool>(
-    r: &Reads,
-    c: &mut Chunk,
-    forces: &mut [PairForce],
-    f0: usize,
-    slots: std::ops::Range<usize>,
-) {
-    sweep_body::<CUT, FLY>(r, c, forces, f0, slots)
 }
 
 /// The loop of both `sweep_disks`.
