@@ -111,6 +111,7 @@ impl DemBackend {
             footing: None,
             region_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             solo_until: None,
+            contention_fallback: true,
             free_flight: true,
             wide: wide_sweep()?,
         };

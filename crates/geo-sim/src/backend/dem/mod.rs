@@ -132,6 +132,10 @@ pub struct DemBackend {
     /// Until then, one chunk: the last region found the cores held by other processes
     /// (`region::CONTENDED_SLEEPS`).
     solo_until: Option<std::time::Instant>,
+    /// Whether a contended region sends the backend to one chunk (`solo_until`); false
+    /// only in a test that must run every region on its threads' chunks, on a loaded
+    /// machine too.
+    contention_fallback: bool,
     /// Disks without neighbours take `kernel::fly` (the same bits); false only in the
     /// tests that compare the two paths.
     free_flight: bool,
@@ -197,7 +201,9 @@ impl DemBackend {
                 _ => self.pipelined(left),
             };
             if ran.contended {
-                self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
+                if self.contention_fallback {
+                    self.solo_until = Some(std::time::Instant::now() + region::SOLO_FOR);
+                }
             } else {
                 // (The times of a region whose threads waited for the cores say nothing of
                 // its chunks.)

@@ -136,6 +136,9 @@ fn results_do_not_depend_on_the_thread_count() {
         pool(threads).install(|| {
             let mut b = DemBackend::new(&cfg, &cloud, 3).unwrap();
             b.region_threads = if region { usize::MAX } else { 1 };
+            // Three threads on two cores may find them held (more so beside the other
+            // tests): a region then ends, but the next one still cuts per thread.
+            b.contention_fallback = false;
             b.step(4000);
             // Onto the landed disks under it.
             let top = b
