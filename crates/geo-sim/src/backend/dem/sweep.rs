@@ -536,7 +536,8 @@ pub(super) fn finish_heads(
 /// forces from its pair `f0` on (the whole chunk's, or a part of it that holds those
 /// slots' pairs). `CUT` false: the only chunk, without heads. With `CUT`, only the disks
 /// on an edge (`Layout::edge`) take the path that tests heads and the chunk's end per
-/// pair, which would otherwise cost every pair.
+/// pair, which would otherwise cost every pair. The loop is `wide`'s where the step says
+/// so (`StepCtx::wide`).
 pub(super) fn sweep_chunk<const CUT: bool>(
     r: &Reads,
     c: &mut Chunk,
@@ -544,8 +545,6 @@ pub(super) fn sweep_chunk<const CUT: bool>(
     f0: usize,
     slots: std::ops::Range<usize>,
 ) {
-    // The test for free flight only where some disk flies: it cost the settling pile,
-    // which has none, 2-5 % of its step.
     #[cfg(target_arch = "x86_64")]
     if r.ctx.wide {
         // SAFETY: `wide` is set only where the processor has every feature that
@@ -560,6 +559,8 @@ pub(super) fn sweep_chunk<const CUT: bool>(
         }
         return;
     }
+    // The test for free flight only where some disk flies: it cost the settling pile,
+    // which has none, 2-5 % of its step.
     if c.fly {
         sweep_disks::<CUT, true>(r, c, forces, f0, slots);
     } else {
