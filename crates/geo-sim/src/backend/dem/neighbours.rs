@@ -89,16 +89,19 @@ pub fn build_pairs(
         let (ci, cj) = cells[a];
         row.clear();
         let own = cj * nx + ci;
-        let scan = |c: usize, row: &mut Vec<u32>| {
+        // Each listed partner with whether it touches now (`row` then sorts by partner).
+        let scan = |c: usize, row: &mut Vec<(u32, bool)>| {
             for &b in &items[start[c]..start[c + 1]] {
                 let b = b as usize;
                 if b <= a {
                     continue;
                 }
                 let (dx, dz) = (x[b][0] - x[a][0], x[b][1] - x[a][1]);
-                let reach = r[a] + r[b] + skin;
-                if dx * dx + dz * dz < reach * reach {
-                    row.push(b as u32);
+                let d2 = dx * dx + dz * dz;
+                let touch = r[a] + r[b];
+                let reach = touch + skin;
+                if d2 < reach * reach {
+                    row.push((b as u32, d2 < touch * touch));
                 }
             }
         };
@@ -121,10 +124,8 @@ pub fn build_pairs(
             ..Pair::default()
         };
         apart.clear();
-        for &b in &row {
-            let (dx, dz) = (x[b as usize][0] - x[a][0], x[b as usize][1] - x[a][1]);
-            let reach = r[a] + r[b as usize];
-            if dx * dx + dz * dz < reach * reach {
+        for &(b, touches) in &row {
+            if touches {
                 pairs.push(pair(b));
             } else {
                 apart.push(b);
