@@ -5,6 +5,10 @@
 //! ```
 //! Each thread count runs REPEATS times (default 5), interleaved: the table gives the best
 //! and the median wall time (on a shared virtual machine single runs move by tens of per cent).
+//! A third row runs two one-thread copies of the same steps at once, one per core: against
+//! the first row it measures what the host takes from each core when both are busy, which a
+//! two-thread run pays too, and the second row's time against half of it is what the two
+//! threads' waits for each other cost.
 //! 5000 disks of the Case 1 grain size (E = 1e10 Pa). Without POUR_S, all of the mean
 //! diameter start on a triangular lattice with gaps of 1e-4 D, so every disk touches its
 //! six neighbours within the 200 warm-up steps and the crystal compresses under gravity.
@@ -88,39 +92,64 @@ fn main() {
             .expect("pile");
         c
     });
-    let mut walls = vec![Vec::new(); pools.len()];
+    // The steps on one pool, timed after a warm-up (first contacts, first list rebuilds).
+    let run = |pool: &rayon::ThreadPool| {
+        pool.install(|| {
+            let mut b = match &start {
+                Some(c) => DemBackend::restore(&cfg.sim, c).expect("restore"),
+                None => DemBackend::new(&cfg.sim, &cloud, 1).expect("backend"),
+            };
+            b.step(200);
+            let t = Instant::now();
+            b.step(steps);
+            let wall = t.elapsed().as_secs_f64();
+            (wall, b.dt(), b.snapshot().contacts.len())
+        })
+    };
+    let other = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    // Per row: 1 thread, 2 threads, and the two one-thread copies at once (the slower).
+    let mut walls = vec![Vec::new(); 3];
     let (mut dt, mut contacts) = (0.0, 0);
     for _ in 0..repeats {
         for (k, pool) in pools.iter().enumerate() {
-            let (wall, d, c) = pool.install(|| {
-                let mut b = match &start {
-                    Some(c) => DemBackend::restore(&cfg.sim, c).expect("restore"),
-                    None => DemBackend::new(&cfg.sim, &cloud, 1).expect("backend"),
-                };
-                b.step(200); // warm up: first contacts, first list rebuilds
-                let t = Instant::now();
-                b.step(steps);
-                let wall = t.elapsed().as_secs_f64();
-                (wall, b.dt(), b.snapshot().contacts.len())
-            });
+            let (wall, d, c) = run(pool);
             walls[k].push(wall);
             (dt, contacts) = (d, c);
         }
+        let (a, b) = std::thread::scope(|s| {
+            let a = s.spawn(|| run(&pools[0]).0);
+            let b = run(&other).0;
+            (a.join().expect("copy"), b)
+        });
+        walls[2].push(a.max(b));
     }
     println!(
         "| threads | disks | steps | dt s | best wall s | median wall s | particle-steps/s (best) | (median) | contacts at end |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
+    let mut medians = Vec::new();
     for (k, w) in walls.iter_mut().enumerate() {
         w.sort_by(f64::total_cmp);
         let (best, median) = (w[0], w[w.len() / 2]);
-        let rate = |t: f64| cloud.len() as f64 * steps as f64 / t;
+        medians.push(median);
+        // Two copies at once do twice the particle-steps.
+        let copies = if k == 2 { 2.0 } else { 1.0 };
+        let rate = |t: f64| copies * cloud.len() as f64 * steps as f64 / t;
+        let label = ["1", "2", "1, two copies at once"][k];
         println!(
-            "| {} | {} | {steps} | {dt:.3e} | {best:.3} | {median:.3} | {:.3e} | {:.3e} | {contacts} |",
-            k + 1,
+            "| {label} | {} | {steps} | {dt:.3e} | {best:.3} | {median:.3} | {:.3e} | {:.3e} | {contacts} |",
             cloud.len(),
             rate(best),
             rate(median)
         );
     }
+    println!(
+        "\nmedians: two copies at once / one alone {:.3} (the host's share of a core when both \
+         are busy); two threads / half the two copies' time {:.3} (the threads' waits)",
+        medians[2] / medians[0],
+        medians[1] / (0.5 * medians[2])
+    );
 }
