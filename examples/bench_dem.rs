@@ -130,11 +130,21 @@ fn main() {
         "| threads | disks | steps | dt s | best wall s | median wall s | particle-steps/s (best) | (median) | contacts at end |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
-    let mut medians = Vec::new();
-    for (k, w) in walls.iter_mut().enumerate() {
+    // Per round, whose three runs came one after another: the host's drift between rounds
+    // cancels in these ratios.
+    let per_round = |f: &dyn Fn(usize) -> f64| {
+        let mut v: Vec<f64> = (0..repeats).map(f).collect();
+        v.sort_by(f64::total_cmp);
+        format!("{:.3} ({:.3}-{:.3})", v[v.len() / 2], v[0], v[v.len() - 1])
+    };
+    let share = per_round(&|r| walls[2][r] / walls[0][r]);
+    let waits = per_round(&|r| walls[1][r] / (0.5 * walls[2][r]));
+    let both = per_round(&|r| walls[1][r] / (0.5 * walls[0][r]));
+    for w in walls.iter_mut() {
         w.sort_by(f64::total_cmp);
+    }
+    for (k, w) in walls.iter().enumerate() {
         let (best, median) = (w[0], w[w.len() / 2]);
-        medians.push(median);
         // Two copies at once do twice the particle-steps.
         let copies = if k == 2 { 2.0 } else { 1.0 };
         let rate = |t: f64| copies * cloud.len() as f64 * steps as f64 / t;
@@ -147,9 +157,8 @@ fn main() {
         );
     }
     println!(
-        "\nmedians: two copies at once / one alone {:.3} (the host's share of a core when both \
-         are busy); two threads / half the two copies' time {:.3} (the threads' waits)",
-        medians[2] / medians[0],
-        medians[1] / (0.5 * medians[2])
+        "\nper round, median (range): two copies at once / one alone {share} (the host's share \
+         of a core when both are busy); two threads / half the two copies' time {waits} (the \
+         threads' waits); two threads / half of one alone {both} (both)"
     );
 }
