@@ -8,7 +8,8 @@
 //! A third row runs two one-thread copies of the same steps at once, one per core: against
 //! the first row it measures what the host takes from each core when both are busy, which a
 //! two-thread run pays too, and the second row's time against half of it is what the two
-//! threads' waits for each other cost.
+//! threads' waits for each other cost. Those ratios are taken in each round (whose runs
+//! follow one another) and given as their median and range.
 //! 5000 disks of the Case 1 grain size (E = 1e10 Pa). Without POUR_S, all of the mean
 //! diameter start on a triangular lattice with gaps of 1e-4 D, so every disk touches its
 //! six neighbours within the 200 warm-up steps and the crystal compresses under gravity.
@@ -45,6 +46,10 @@ fn main() {
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
+    if repeats == 0 {
+        eprintln!("bench_dem: REPEATS must be at least 1");
+        std::process::exit(2);
+    }
     let pour_s: Option<f64> = std::env::args().nth(3).and_then(|s| s.parse().ok());
     let p = &cfg.particles;
     // All of the largest diameter (as before: D (1 + dD/D)).
