@@ -30,12 +30,21 @@ struct Record {
 }
 
 fn main() {
-    let arg = |k: usize| std::env::args().nth(k);
-    let steps: usize = arg(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
-    let work_us: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(73.5);
-    if steps == 0 || !(work_us > 0.0 && work_us < 1e6) {
-        eprintln!("bench_host: STEPS must be at least 1 and WORK_US in (0, 1e6)");
+    let usage = || -> ! {
+        eprintln!(
+            "bench_host: STEPS must be a whole number of at least 1, WORK_US a number in (0, 1e6)"
+        );
         std::process::exit(2);
+    };
+    let arg = |k: usize| std::env::args().nth(k);
+    let steps: usize = arg(1)
+        .map_or(Some(200_000), |s| s.parse().ok())
+        .unwrap_or_else(|| usage());
+    let work_us: f64 = arg(2)
+        .map_or(Some(73.5), |s| s.parse().ok())
+        .unwrap_or_else(|| usage());
+    if steps == 0 || !(work_us > 0.0 && work_us < 1e6) {
+        usage();
     }
     // Iterations for WORK_US, from the best of a few timings on this thread.
     let probe = 1_000_000;
