@@ -20,6 +20,8 @@
 //! temporary folder (`mesogeo_bench_dem_pile_POUR_S`), so that the builds compared step the
 //! same pile: delete it to pour it anew. KEY=VALUE: scene overrides,
 //! as `--set` takes them (POUR_S `-` for the crystal).
+//! An argument that does not parse, or lies outside its range (STEPS and REPEATS at least
+//! 1, POUR_S in (0, 10] s), stops the benchmark with exit 2 before anything runs.
 
 use std::time::Instant;
 
@@ -32,25 +34,40 @@ use mesogeo::geo_sim::generate::{pour_cloud, triangular_lattice};
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
 
 fn main() {
-    let steps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3000);
+    let usage = || -> ! {
+        eprintln!(
+            "bench_dem: STEPS and REPEATS must be whole numbers of at least 1, POUR_S `-` or \
+             a number of seconds in (0, 10]"
+        );
+        std::process::exit(2);
+    };
+    let arg = |k: usize| std::env::args().nth(k);
+    let steps: u64 = arg(1)
+        .map_or(Some(3000), |s| s.parse().ok())
+        .filter(|&n| n >= 1)
+        .unwrap_or_else(|| usage());
+    let repeats: usize = arg(2)
+        .map_or(Some(5), |s| s.parse().ok())
+        .filter(|&n| n >= 1)
+        .unwrap_or_else(|| usage());
+    let pour_s: Option<f64> = match arg(3).as_deref() {
+        None | Some("-") => None,
+        Some(s) => Some(
+            s.parse()
+                .ok()
+                .filter(|t: &f64| *t > 0.0 && *t <= 10.0)
+                .unwrap_or_else(|| usage()),
+        ),
+    };
     // Further arguments are scene overrides (`key=value`, as `--set` takes them).
     let sets: Vec<String> = ["backend.kind=\"dem\"".to_string()]
         .into_iter()
         .chain(std::env::args().skip(4))
         .collect();
-    let cfg = SceneConfig::load(std::path::Path::new(SCENE), &sets).expect("scene");
-    let repeats: usize = std::env::args()
-        .nth(2)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5);
-    if repeats == 0 {
-        eprintln!("bench_dem: REPEATS must be at least 1");
+    let cfg = SceneConfig::load(std::path::Path::new(SCENE), &sets).unwrap_or_else(|e| {
+        eprintln!("bench_dem: {e}");
         std::process::exit(2);
-    }
-    let pour_s: Option<f64> = std::env::args().nth(3).and_then(|s| s.parse().ok());
+    });
     let p = &cfg.particles;
     // All of the largest diameter (as before: D (1 + dD/D)).
     let cloud = match pour_s {

@@ -7,6 +7,8 @@
 //! cargo run --release --example bench_peers -- pour [SEED ...]   # whole Case 1 pours
 //! cargo run --release --example bench_peers -- pour-between [SEED ...]
 //! ```
+//! An argument that does not parse (or STEPS of 0) stops it with exit 2 before anything
+//! runs.
 //! With `pour`: the Case 1 pour of each SEED (default 5) from the same cloud, the DEM's to
 //! rest at the scene's E = 1e10 Pa (`mesogeo run`'s pour, on the pool's threads) against
 //! LAMMPS's set-up of docs/benchmarks/peers.md (k_n = 5e7 N/m, 500 000 steps, its pour of
@@ -325,11 +327,18 @@ fn main() {
         ],
     )
     .expect("scene");
+    let usage = || -> ! {
+        eprintln!(
+            "bench_peers: STEPS must be a whole number of at least 1, and each SEED after \
+             `pour` or `pour-between` a whole number of at least 0"
+        );
+        std::process::exit(2);
+    };
     let mode = std::env::args().nth(1);
     if matches!(mode.as_deref(), Some("pour" | "pour-between")) {
         let seeds: Vec<u64> = std::env::args()
             .skip(2)
-            .filter_map(|s| s.parse().ok())
+            .map(|s| s.parse().unwrap_or_else(|_| usage()))
             .collect();
         let seeds = if seeds.is_empty() { vec![5] } else { seeds };
         if mode.as_deref() == Some("pour") {
@@ -339,10 +348,10 @@ fn main() {
         }
         return;
     }
-    let steps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(20_000);
+    let steps: u64 = mode
+        .map_or(Some(20_000), |s| s.parse().ok())
+        .filter(|&n| n >= 1)
+        .unwrap_or_else(|| usage());
     let cloud = triangular_lattice(
         cfg.particles.count as usize,
         cfg.domain.width,
