@@ -15,9 +15,8 @@
 //! it with exit 2.
 
 use mesogeo::SceneConfig;
-use mesogeo::geo_core::{Checkpoint, Disk, Partner};
-use mesogeo::geo_sim::backend::dem::DemBackend;
-use mesogeo::geo_sim::backend::{Backend, restore};
+use mesogeo::geo_core::{Partner, Snapshot};
+use mesogeo::geo_sim::backend::{build, restore};
 use mesogeo::geo_sim::generate::DiskInit;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/case1_gravity.toml");
@@ -35,14 +34,13 @@ fn main() {
         Some(k @ ("rapier" | "dem")) => k.to_string(),
         _ => fail(usage),
     };
-    let number = |k: usize, lo: f64, hi: f64, open_lo: bool| -> f64 {
-        args.get(k)
-            .and_then(|s| s.parse::<f64>().ok())
-            .filter(|&x| (x > lo || (!open_lo && x == lo)) && x <= hi)
-            .unwrap_or_else(|| fail(usage))
-    };
-    let speed = number(1, 0.0, 10.0, true);
-    let gap = number(2, 0.0, 0.01, false);
+    let number = |k: usize| args.get(k).and_then(|s| s.parse::<f64>().ok());
+    let speed = number(1)
+        .filter(|&v| v > 0.0 && v <= 10.0)
+        .unwrap_or_else(|| fail(usage));
+    let gap = number(2)
+        .filter(|&g| (0.0..=0.01).contains(&g))
+        .unwrap_or_else(|| fail(usage));
     let floor = args.get(3).map(String::as_str) == Some("floor");
     let mut sets = vec![
         format!("backend.kind=\"{kind}\""),
@@ -57,38 +55,12 @@ fn main() {
 
     let r = 0.5 * cfg.particles.diameter;
     let z = if floor { r } else { 0.5 };
-    let disk = |id: u32, x: f64| Disk {
-        id,
-        x,
-        z,
-        radius: r,
-        mass: std::f64::consts::PI * r * r * cfg.particles.density,
-        vx: 0.0,
-        vz: 0.0,
-        omega: 0.0,
-    };
-    let disks = vec![disk(0, -r - 0.5 * gap), disk(1, r + 0.5 * gap)];
-    // The DEM's checkpoint carries its step and contact state: take one from the disks at
-    // rest, then set A moving. rapier's carries only the disks.
-    let mut start = if kind == "dem" {
-        let cloud: Vec<DiskInit> = disks.iter().map(DiskInit::from).collect();
-        DemBackend::new(&cfg.sim, &cloud, 1)
-            .unwrap_or_else(|e| fail(&e.to_string()))
-            .checkpoint()
-    } else {
-        Checkpoint {
-            backend: kind.clone(),
-            seed: 1,
-            steps: 0,
-            sim_time: 0.0,
-            dt: 0.0,
-            list_builds: 0,
-            disks,
-            walls: Vec::new(),
-            touching: Vec::new(),
-            springs: Vec::new(),
-        }
-    };
+    let cloud = [-r - 0.5 * gap, r + 0.5 * gap].map(|x| DiskInit { x, z, radius: r });
+    // The backend's own checkpoint of the two disks at rest (the DEM's carries its step and
+    // contact state), with A set moving.
+    let mut start = build(&cfg.sim, &cloud, 1)
+        .unwrap_or_else(|e| fail(&e.to_string()))
+        .checkpoint();
     start.disks[0].vx = speed;
     if floor {
         // Rolling without slip: omega r = -vx (counter-clockwise positive).
@@ -96,8 +68,7 @@ fn main() {
     }
     let mut b = restore(&cfg.sim, &start).unwrap_or_else(|e| fail(&e.to_string()));
 
-    let touching = |b: &dyn Backend| {
-        let s = b.snapshot();
+    let touching = |s: &Snapshot| {
         let (a, c) = (&s.disks[0], &s.disks[1]);
         let apart = (c.x - a.x).hypot(c.z - a.z) >= 2.0 * r;
         let loaded = s
@@ -112,10 +83,10 @@ fn main() {
     while steps < max_steps {
         b.step(1);
         steps += 1;
-        if touching(b.as_ref()) {
+        let s = b.snapshot();
+        if touching(&s) {
             in_contact += 1;
         } else if in_contact > 0 {
-            let s = b.snapshot();
             let (va, vb) = (s.disks[0].vx, s.disks[1].vx);
             b.step((0.05 / b.dt()) as u64);
             let later = b.snapshot();
