@@ -39,13 +39,12 @@ fn main() {
     let arg = |k: usize| std::env::args().nth(k);
     let steps: usize = arg(1)
         .map_or(Some(200_000), |s| s.parse().ok())
+        .filter(|&n| n >= 1)
         .unwrap_or_else(|| usage());
     let work_us: f64 = arg(2)
         .map_or(Some(73.5), |s| s.parse().ok())
+        .filter(|&w| w > 0.0 && w < 1e6)
         .unwrap_or_else(|| usage());
-    if steps == 0 || !(work_us > 0.0 && work_us < 1e6) {
-        usage();
-    }
     // Iterations for WORK_US, from the best of a few timings on this thread.
     let probe = 1_000_000;
     let best = (0..5)
