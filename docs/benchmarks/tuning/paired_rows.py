@@ -26,11 +26,11 @@ SUMMARY = ["steps", "sim_time", "coordination", "rattler_fraction", "porosity", 
 
 
 def parts(folder):
-    """Experiment number -> part folder."""
+    """Experiment number -> (part folder, its summary table)."""
     out = {}
     for part in glob.glob(f"{folder}/parts/e*"):
         (s,) = run_tables.read(part, "summary")
-        out[s["experiment"][0]] = part
+        out[s["experiment"][0]] = (part, s)
     return out
 
 
@@ -64,8 +64,7 @@ def main():
         subsets["listed"] = [e for e in common if e in patched]
         subsets["not listed"] = [e for e in common if e not in patched]
 
-    summary = {e: (run_tables.read(ref[e], "summary")[0], run_tables.read(new[e], "summary")[0])
-               for e in common}
+    summary = {e: (ref[e][1], new[e][1]) for e in common}
     print(f"{len(common)} experiments; NEW - REF, paired, 95 % t interval:")
     for k in SUMMARY:
         d = [b[k][0] - a[k][0] for a, b in summary.values()]
@@ -73,8 +72,8 @@ def main():
         base = statistics.fmean(a[k][0] for a, _ in summary.values())
         print(f"  {k}: REF {base:.6g}, difference {m:.4g} [{m - h:.4g}, {m + h:.4g}]")
 
-    samples = {e: (run_tables.read(ref[e], "samples")[0], run_tables.read(new[e], "samples")[0])
-               for e in common}
+    samples = {e: (run_tables.read(ref[e][0], "samples")[0],
+                   run_tables.read(new[e][0], "samples")[0]) for e in common}
     rows = sorted(set(samples[common[0]][0]["row"]), key=lambda r: float(r.split("@")[1]))
     rng = random.Random(1)
     for name, es in subsets.items():
