@@ -468,6 +468,7 @@ mod tests {
                     stiffness_ratio: 0.0,
                     stiffness_number: 0.0,
                     friction_scale: 1.0,
+                    boundary_friction_scale: 1.0,
                 },
             }
         }

@@ -90,8 +90,10 @@ pub enum BackendSettings {
         stiffness_ratio: f64,
         /// 2 pi f dt / iterations: rapier is stable while it stays below about 4.
         stiffness_number: f64,
-        /// Factor on the Coulomb coefficients handed to rapier.
+        /// Factors on the Coulomb coefficients handed to rapier: between disks, and
+        /// against the floor and the walls.
         friction_scale: f64,
+        boundary_friction_scale: f64,
     },
     Dem {
         /// Damped critical step of a packing's stiffest mode (`dem::law::LATTICE_MODE`), s,
@@ -124,12 +126,14 @@ impl Settings {
                 stiffness_ratio,
                 stiffness_number,
                 friction_scale,
+                boundary_friction_scale,
             } => v.extend([
                 ("iterations", f64::from(iterations)),
                 ("natural_frequency", natural_frequency),
                 ("stiffness_ratio", stiffness_ratio),
                 ("stiffness_number", stiffness_number),
                 ("friction_scale", friction_scale),
+                ("boundary_friction_scale", boundary_friction_scale),
             ]),
             BackendSettings::Dem {
                 dt_critical,

@@ -46,12 +46,18 @@ pub struct BackendConfig {
     /// which, like `friction_in_bias_pass`, kept a Case 1 pour from coming to rest.
     #[serde(default)]
     pub stabilization_iterations: Option<u32>,
-    /// rapier: factor on every Coulomb coefficient handed to rapier (disks, floor, walls),
-    /// default the preset's (`balanced` 2.25, else 1): rapier's contacts hold less friction
-    /// than their coefficient (it solves friction only outside the pass that pushes
-    /// overlaps apart), and its piles come out denser (`docs/benchmarks/tuning.md`).
+    /// rapier: factor on the Coulomb coefficient between disks, default the preset's
+    /// (`balanced` 2.25, else 1): rapier's contacts hold less friction than their
+    /// coefficient (it solves friction only outside the pass that pushes overlaps apart),
+    /// and its piles come out denser (`docs/benchmarks/tuning.md`).
     #[serde(default)]
     pub friction_scale: Option<f64>,
+    /// rapier: factor on the floor's and the walls' Coulomb coefficients, default 1 in
+    /// every preset: a disk against a fixed body holds its nominal coefficient, and the
+    /// floor at 2.25 kept a fifth fewer floor rollers than at 1
+    /// (`docs/benchmarks/tuning.md`, "Where the rattlers are").
+    #[serde(default)]
+    pub boundary_friction_scale: Option<f64>,
     /// DEM: time step over the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta)
     /// of a packing's stiffest mode (`backend::dem::law::LATTICE_MODE`; overrides the
     /// preset's 1 / 0.6 / 0.3).
@@ -101,6 +107,7 @@ impl Default for BackendConfig {
             pgs_iterations: None,
             stabilization_iterations: None,
             friction_scale: None,
+            boundary_friction_scale: None,
             safety_factor: None,
             local_damping: None,
             tangential_ratio: None,
@@ -185,6 +192,7 @@ impl BackendConfig {
             pgs_iterations,
             stabilization_iterations,
             friction_scale,
+            boundary_friction_scale,
             safety_factor,
             local_damping,
             tangential_ratio,
@@ -206,6 +214,10 @@ impl BackendConfig {
                 stabilization_iterations.is_some(),
             ),
             ("backend.friction_scale", friction_scale.is_some()),
+            (
+                "backend.boundary_friction_scale",
+                boundary_friction_scale.is_some(),
+            ),
         ];
         let dem = [
             ("backend.safety_factor", safety_factor.is_some()),
@@ -253,6 +265,9 @@ impl BackendConfig {
         }
         if let Some(f) = b.friction_scale {
             check("backend.friction_scale", f, 0.0, 10.0, "0 to 10")?;
+        }
+        if let Some(f) = b.boundary_friction_scale {
+            check("backend.boundary_friction_scale", f, 0.0, 10.0, "0 to 10")?;
         }
         if let Some(f) = b.safety_factor {
             check("backend.safety_factor", f, 1e-4, 1.0, "1e-4 to 1")?;

@@ -101,14 +101,15 @@ impl RapierBackend {
         }
 
         let p = &cfg.particles;
-        let scale = tuning.friction_scale;
-        let mu = p.friction_coefficient() * scale;
+        let mu = p.friction_coefficient() * tuning.friction_scale;
         let half = 0.5 * cfg.domain.width;
+        let boundary = tuning.boundary_friction_scale;
         let mu_floor = cfg
             .domain
             .floor_friction_angle
-            .map_or(mu, |phi| phi.tan() * scale);
-        let mu_wall = cfg.domain.wall_friction_angle.tan() * scale;
+            .map_or(p.friction_coefficient(), f64::tan)
+            * boundary;
+        let mu_wall = cfg.domain.wall_friction_angle.tan() * boundary;
         // Floor and walls are thick fixed boxes, not half-spaces: a half-space has an infinite
         // bounding box, so every disk would be a broad-phase pair of all three boundaries
         // (15 000 extra narrow-phase pairs per step for 5000 disks). The walls rise above the
@@ -399,6 +400,7 @@ impl Backend for RapierBackend {
                 stiffness_ratio: t.stiffness_ratio,
                 stiffness_number: t.stiffness_number,
                 friction_scale: t.friction_scale,
+                boundary_friction_scale: t.boundary_friction_scale,
             },
         }
     }
@@ -585,19 +587,26 @@ mod tests {
         );
     }
 
-    /// `backend.friction_scale` multiplies the floor's Coulomb coefficient: a push of 0.8 m g
-    /// slides a disk that cannot roll at mu = tan(pi / 6) = 0.577 (friction -mu m g) and is
-    /// held at twice that.
+    /// `backend.boundary_friction_scale` multiplies the floor's Coulomb coefficient and
+    /// `backend.friction_scale` does not: a push of 0.8 m g slides a disk that cannot roll
+    /// at mu = tan(pi / 6) = 0.577 (friction -mu m g), whatever the disks' factor, and is
+    /// held at twice the floor's coefficient. `balanced` hands the floor its nominal one.
     #[test]
-    fn friction_scale_raises_the_coulomb_cap() {
+    fn the_floor_takes_the_boundary_friction_scale() {
         let mu = (std::f64::consts::PI / 6.0).tan();
-        let (f, _, vx, _) = push_on_floor_by(true, 0.8, &[]);
-        assert!(
-            (f + mu / 0.8).abs() < 0.01,
-            "sliding: friction / push = {f}"
-        );
-        assert!(vx > 0.0, "slides: {vx}");
-        let (f, _, vx, _) = push_on_floor_by(true, 0.8, &["backend.friction_scale=2.0"]);
+        for sets in [
+            &[][..],
+            &["backend.friction_scale=2.0"],
+            &["backend.preset=\"balanced\""],
+        ] {
+            let (f, _, vx, _) = push_on_floor_by(true, 0.8, sets);
+            assert!(
+                (f + mu / 0.8).abs() < 0.01,
+                "{sets:?}, sliding: friction / push = {f}"
+            );
+            assert!(vx > 0.0, "{sets:?}, slides: {vx}");
+        }
+        let (f, _, vx, _) = push_on_floor_by(true, 0.8, &["backend.boundary_friction_scale=2.0"]);
         assert!((f + 1.0).abs() < 0.01, "held: friction / push = {f}");
         assert!(vx.abs() < 1e-4, "the held disk slides: {vx}");
     }

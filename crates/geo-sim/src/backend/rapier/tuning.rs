@@ -48,8 +48,10 @@ pub struct PresetSettings {
     pub stability_fraction: f64,
     /// Damping ratio of the contact regularisation.
     pub damping_ratio: f64,
-    /// Factor on the Coulomb coefficients handed to rapier.
+    /// Factors on the Coulomb coefficients handed to rapier: between disks, and against
+    /// the floor and the walls.
     pub friction_scale: f64,
+    pub boundary_friction_scale: f64,
 }
 
 impl PresetSettings {
@@ -61,6 +63,7 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 1.0,
+                boundary_friction_scale: 1.0,
             },
             // Tuned to the DEM's packing (porosity, coordination, K0) over 20-pour ensembles
             // of the Case 1 rows scene, confirmed over 80 (`docs/benchmarks/tuning.md`).
@@ -70,6 +73,7 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 2.25,
+                boundary_friction_scale: 1.0,
             },
             Preset::Accurate => Self {
                 dt: 1.25e-4,
@@ -77,6 +81,7 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 1.0,
+                boundary_friction_scale: 1.0,
             },
         }
     }
@@ -88,8 +93,10 @@ pub struct RapierTuning {
     pub dt: f64,
     pub iterations: u32,
     pub damping_ratio: f64,
-    /// Factor on every Coulomb coefficient handed to rapier.
+    /// Factors on the Coulomb coefficients handed to rapier: between disks, and against
+    /// the floor and the walls.
     pub friction_scale: f64,
+    pub boundary_friction_scale: f64,
     /// Contact natural frequency, Hz, disk-disk; against the fixed walls it is this over
     /// sqrt(2) (same k_n, twice the effective mass).
     pub natural_frequency: f64,
@@ -116,6 +123,10 @@ impl RapierTuning {
             .unwrap_or(base.stability_fraction);
         let damping_ratio = cfg.backend.damping_ratio.unwrap_or(base.damping_ratio);
         let friction_scale = cfg.backend.friction_scale.unwrap_or(base.friction_scale);
+        let boundary_friction_scale = cfg
+            .backend
+            .boundary_friction_scale
+            .unwrap_or(base.boundary_friction_scale);
         let p = &cfg.particles;
         let m = p.mean_mass();
         let m_eff = 0.5 * m;
@@ -133,6 +144,7 @@ impl RapierTuning {
             iterations,
             damping_ratio,
             friction_scale,
+            boundary_friction_scale,
             natural_frequency: omega / (2.0 * std::f64::consts::PI),
             kn_physical,
             kn_used,
