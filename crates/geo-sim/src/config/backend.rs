@@ -55,7 +55,7 @@ pub struct BackendConfig {
     /// rapier: factor on the floor's and the walls' Coulomb coefficients, default 1 in
     /// every preset: a disk against a fixed body holds its nominal coefficient, and the
     /// floor at 2.25 kept a fifth fewer floor rollers than at 1
-    /// (`docs/benchmarks/tuning.md`, "Where the rattlers are").
+    /// (`docs/benchmarks/tuning.md`, "The floor's friction").
     #[serde(default)]
     pub boundary_friction_scale: Option<f64>,
     /// DEM: time step over the damped critical step (2 / omega)(sqrt(1 + zeta^2) - zeta)
