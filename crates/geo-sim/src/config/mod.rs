@@ -286,6 +286,24 @@ mod tests {
         assert_eq!(BackendConfig::default().preset(), Preset::Balanced);
     }
 
+    /// rapier's two friction factors are range-checked apart, each error naming its key.
+    #[test]
+    fn the_friction_factors_are_range_checked() {
+        for key in ["backend.friction_scale", "backend.boundary_friction_scale"] {
+            for bad in ["-0.1", "10.5", "nan"] {
+                let e = SimConfig::from_toml_str(MIN, "t", &[format!("{key}={bad}")])
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains(key) && e.contains("0 to 10"), "{e}");
+            }
+        }
+        let b = backend_of(&["backend.boundary_friction_scale=0"]);
+        assert_eq!(
+            (b.friction_scale, b.boundary_friction_scale),
+            (None, Some(0.0))
+        );
+    }
+
     /// rapier's pass counts are range-checked, the error naming the key and its range: at
     /// least one push pass (none would leave overlaps uncorrected), and any number of relax
     /// passes from none.
@@ -338,6 +356,7 @@ mod tests {
             "backend.pgs_iterations=2",
             "backend.stabilization_iterations=2",
             "backend.friction_scale=2.0",
+            "backend.boundary_friction_scale=1.5",
             "backend.safety_factor=0.5",
             "backend.local_damping=0.1",
             "backend.tangential_ratio=0.3",
