@@ -48,10 +48,9 @@ pub struct PresetSettings {
     pub stability_fraction: f64,
     /// Damping ratio of the contact regularisation.
     pub damping_ratio: f64,
-    /// Factors on the Coulomb coefficients handed to rapier: between disks, and against
-    /// the floor and the walls.
+    /// Factor on the Coulomb coefficient between disks handed to rapier (the floor and the
+    /// walls take `backend.boundary_friction_scale`, 1 in every preset).
     pub friction_scale: f64,
-    pub boundary_friction_scale: f64,
 }
 
 impl PresetSettings {
@@ -63,7 +62,6 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 1.0,
-                boundary_friction_scale: 1.0,
             },
             // Tuned to the DEM's packing (porosity, coordination, K0) over 20-pour ensembles
             // of the Case 1 rows scene, confirmed over 80 (`docs/benchmarks/tuning.md`).
@@ -73,7 +71,6 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 2.25,
-                boundary_friction_scale: 1.0,
             },
             Preset::Accurate => Self {
                 dt: 1.25e-4,
@@ -81,7 +78,6 @@ impl PresetSettings {
                 stability_fraction: 0.4,
                 damping_ratio: 10.0,
                 friction_scale: 1.0,
-                boundary_friction_scale: 1.0,
             },
         }
     }
@@ -126,7 +122,8 @@ impl RapierTuning {
         let boundary_friction_scale = cfg
             .backend
             .boundary_friction_scale
-            .unwrap_or(base.boundary_friction_scale);
+            // A disk against a fixed body holds its nominal coefficient in every preset.
+            .unwrap_or(1.0);
         let p = &cfg.particles;
         let m = p.mean_mass();
         let m_eff = 0.5 * m;
